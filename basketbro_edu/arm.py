@@ -1,0 +1,205 @@
+"""The Basketbro arm: joint limits, forward kinematics, the Jacobian and singularity measures.
+
+Joints from base to tip, ``q = (theta_pan, theta_tilt, d, theta_elbow)`` in rad, rad, m, rad:
+
+- ``theta_pan`` turns the arm's vertical plane about world z (0 along +x, counter-clockwise from above);
+- ``theta_tilt`` is the elevation of the upper arm above the horizontal plane;
+- ``d`` extends the upper arm, whose length is ``1 m + d`` with ``d`` in [0, 3] m;
+- ``theta_elbow`` is the angle of the 1 m lower arm relative to the upper arm, in the same plane and the
+  same sense as tilt (0 means straight).
+
+In the arm's plane the tip is at horizontal reach ``r`` and height ``z``::
+
+    r = (1 + d) cos(tilt) + cos(tilt + elbow)
+    z = (1 + d) sin(tilt) + sin(tilt + elbow)
+    p(q) = Rz(theta_pan) [r, 0, z]
+
+``basketbro_edu.symbolic`` derives the same formula with sympy from the joint-by-joint chain; the tests
+check that the two agree and that the Jacobian here matches central finite differences.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._checks import as_batch, as_vector
+
+#: Names of the joints, in the order of q.
+JOINT_NAMES = ("theta_pan", "theta_tilt", "d", "theta_elbow")
+#: Units of the joints, in the order of q.
+JOINT_UNITS = ("rad", "rad", "m", "rad")
+#: Length of the upper arm with the prismatic joint retracted (d = 0), m.
+UPPER_ARM = 1.0
+#: Length of the lower arm, m.
+LOWER_ARM = 1.0
+#: Largest extension of the prismatic joint, m.
+D_MAX = 3.0
+
+#: Default position limits: revolute joints in [-pi, pi], d in [0, 3] m.
+DEFAULT_Q_MIN = np.array([-np.pi, -np.pi, 0.0, -np.pi])
+DEFAULT_Q_MAX = np.array([np.pi, np.pi, D_MAX, np.pi])
+
+#: Default velocity limits (rad/s, rad/s, m/s, rad/s). A human shoulder and elbow reach a few rad/s in a
+#: throw; with these values a free-throw-like shot (about 7 m/s at release) is feasible and a very long
+#: shot (far beyond 5 m, which needs well over 10 m/s) is not: the planner's tests prove both claims.
+DEFAULT_QDOT_MAX = np.array([2.0, 2.5, 2.0, 3.5])
+
+#: Home: a natural rest pose, the upper arm hanging 60 degrees below the horizontal and the forearm held
+#: level in front (tip at (1.5, 0, -0.87) m). Away from every singular set, so IK from home is well posed.
+DEFAULT_HOME = np.array([0.0, -np.pi / 3, 0.0, np.pi / 3])
+
+_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
+
+
+class Arm:
+    """The four-joint Basketbro arm, free or with the prismatic joint locked at d = 0.
+
+    Parameters
+    ----------
+    lock_prismatic:
+        Fix ``d = 0`` (workspace radius 2 m instead of 5 m). Inverse kinematics and planning then use only
+        the three revolute joints, and the limits of ``d`` become [0, 0].
+    q_min, q_max:
+        Position limits, shape (4,), in rad, rad, m, rad. Default: [-pi, pi] for the revolute joints and
+        [0, 3] m for ``d``.
+    qdot_max:
+        Velocity limits, shape (4,), positive, in rad/s, rad/s, m/s, rad/s. Default ``DEFAULT_QDOT_MAX``.
+    home:
+        The rest configuration, shape (4,), inside the limits. Default ``DEFAULT_HOME``.
+
+    >>> arm = Arm()
+    >>> arm.fk([0.0, 0.0, 0.0, 0.0])
+    array([2., 0., 0.])
+    >>> float(Arm(lock_prismatic=True).q_max[2])
+    0.0
+    """
+
+    def __init__(self, lock_prismatic=False, q_min=None, q_max=None, qdot_max=None, home=None):
+        if not isinstance(lock_prismatic, (bool, np.bool_)):
+            raise ValueError(f"lock_prismatic must be True or False, got {lock_prismatic!r}")
+        self.lock_prismatic = bool(lock_prismatic)
+        self.q_min = DEFAULT_Q_MIN.copy() if q_min is None else as_vector(q_min, "q_min", 4, "joint limit")
+        self.q_max = DEFAULT_Q_MAX.copy() if q_max is None else as_vector(q_max, "q_max", 4, "joint limit")
+        self.qdot_max = (
+            DEFAULT_QDOT_MAX.copy() if qdot_max is None else as_vector(qdot_max, "qdot_max", 4, "velocity limit")
+        )
+        if np.any(self.q_min > self.q_max):
+            raise ValueError(f"q_min must not exceed q_max joint by joint, got q_min={self.q_min}, q_max={self.q_max}")
+        if self.q_min[2] < 0.0:
+            raise ValueError(f"q_min[2] (the extension d) must be >= 0 m, got {self.q_min[2]}")
+        if np.any(self.qdot_max <= 0.0):
+            raise ValueError(f"qdot_max must be positive for every joint, got {self.qdot_max}")
+        if self.lock_prismatic:
+            self.q_min[2] = self.q_max[2] = 0.0
+        self.home = DEFAULT_HOME.copy() if home is None else as_vector(home, "home", 4, _Q_WHAT)
+        if self.lock_prismatic and home is None:
+            self.home[2] = 0.0
+        if not self.within_limits(self.home):
+            raise ValueError(f"home must lie inside [q_min, q_max], got {self.home}")
+        for array in (self.q_min, self.q_max, self.qdot_max, self.home):
+            array.flags.writeable = False
+        #: Indices of the joints that move: all four, or pan, tilt and elbow when d is locked.
+        self.active = np.array([0, 1, 3]) if self.lock_prismatic else np.arange(4)
+
+    def __repr__(self):
+        return f"Arm(lock_prismatic={self.lock_prismatic})"
+
+    # -- kinematics ------------------------------------------------------------------------------------
+
+    def fk(self, q):
+        """Tip position p(q) in metres: (4,) -> (3,), (N, 4) -> (N, 3).
+
+        >>> Arm().fk([np.pi / 2, 0.0, 1.0, 0.0]).round(12)
+        array([0., 3., 0.])
+        """
+        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        pan, tilt, d, elbow = Q.T
+        r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
+        z = (UPPER_ARM + d) * np.sin(tilt) + LOWER_ARM * np.sin(tilt + elbow)
+        p = np.stack([r * np.cos(pan), r * np.sin(pan), z], axis=-1)
+        return p[0] if single else p
+
+    def jacobian(self, q):
+        """J(q) = dp/dq, (4,) -> (3, 4), (N, 4) -> (N, 3, 4); columns in the order of q.
+
+        In the arm's plane, tilt moves the tip perpendicular to the line to the shoulder
+        (dr/dtilt = -z, dz/dtilt = r), d moves it along the upper arm and elbow along the normal of
+        the lower arm; pan moves it horizontally with lever arm r.
+
+        >>> Arm().jacobian([0.0, 0.0, 0.0, 0.0]).round(12) + 0.0  # + 0.0 prints -0 as 0
+        array([[0., 0., 1., 0.],
+               [2., 0., 0., 0.],
+               [0., 2., 0., 1.]])
+        """
+        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        pan, tilt, d, elbow = Q.T
+        c_pan, s_pan = np.cos(pan), np.sin(pan)
+        r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
+        z = (UPPER_ARM + d) * np.sin(tilt) + LOWER_ARM * np.sin(tilt + elbow)
+        # Each column as (radial, vertical) in the arm's plane, then turned by pan.
+        d_radial = np.stack([np.zeros_like(r), -z, np.cos(tilt), -LOWER_ARM * np.sin(tilt + elbow)], axis=-1)
+        d_vertical = np.stack([np.zeros_like(r), r, np.sin(tilt), LOWER_ARM * np.cos(tilt + elbow)], axis=-1)
+        J = np.empty((Q.shape[0], 3, 4))
+        J[:, 0] = c_pan[:, None] * d_radial
+        J[:, 1] = s_pan[:, None] * d_radial
+        J[:, 2] = d_vertical
+        J[:, 0, 0] = -r * s_pan
+        J[:, 1, 0] = r * c_pan
+        return J[0] if single else J
+
+    def active_jacobian(self, q):
+        """The columns of J for the joints that move: (3, 4) free, (3, 3) locked (pan, tilt, elbow)."""
+        return self.jacobian(q)[..., self.active]
+
+    def manipulability(self, q):
+        """Yoshikawa's manipulability sqrt(det(J J^T)) over the active joints; 0 exactly on a singular set.
+
+        For the locked arm J is square and this is |det J|.
+
+        >>> round(float(Arm().manipulability([0.0, 0.0, 0.0, np.pi / 2])) ** 2, 12)
+        2.0
+        """
+        Ja = self.active_jacobian(q)
+        det = np.linalg.det(Ja @ np.swapaxes(Ja, -1, -2))
+        return np.sqrt(np.maximum(det, 0.0))
+
+    def min_singular_value(self, q):
+        """The smallest singular value of J over the active joints, in m per unit joint motion.
+
+        It measures how far the arm is from losing a direction of tip motion.
+        """
+        return np.linalg.svd(self.active_jacobian(q), compute_uv=False)[..., -1]
+
+    # -- limits ----------------------------------------------------------------------------------------
+
+    def within_limits(self, q, tol=0.0):
+        """True where q lies inside [q_min - tol, q_max + tol] joint by joint; (4,) -> bool, (N, 4) -> (N,)."""
+        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        inside = np.all((Q >= self.q_min - tol) & (Q <= self.q_max + tol), axis=-1)
+        return bool(inside[0]) if single else inside
+
+    # -- inverse kinematics (the algorithms live in basketbro_edu.ik) --------------------------------
+
+    def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None):
+        """Solve fk(q) = p; see ``basketbro_edu.ik.solve``. Returns an ``IKResult``."""
+        from . import ik
+
+        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary)
+
+    def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100):
+        """Vectorised IK over (N, 3) targets; see ``basketbro_edu.ik.solve_many``."""
+        from . import ik
+
+        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter)
+
+    def ik_solutions(self, p):
+        """The closed-form solution family of a target; see ``basketbro_edu.ik.solutions``."""
+        from . import ik
+
+        return ik.solutions(self, p)
+
+    def reachable(self, p):
+        """Exactly whether the tip can reach p within the position limits; see ``basketbro_edu.ik.reachable``."""
+        from . import ik
+
+        return ik.reachable(self, p)

@@ -1,0 +1,125 @@
+"""What the computations hand back: plain frozen dataclasses of numpy arrays.
+
+The data flows one way: arm -> plan -> simulate -> result -> plot / animate. Plots and animations read
+these objects; they never recompute physics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """The outcome of one inverse-kinematics solve.
+
+    ``reason`` is one of "converged", "unreachable" (decided from geometry before iterating),
+    "singular" or "max_iterations". ``error`` is |fk(q) - p| in metres. ``iterates`` holds every
+    Newton / DLS iterate, start included, shape (iterations + 1, 4), so a notebook can draw the path.
+    """
+
+    q: np.ndarray
+    converged: bool
+    iterations: int
+    error: float
+    reason: str
+    iterates: np.ndarray = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened at time ``t`` (s) with the ball's centre at ``position`` (m).
+
+    Kinds: "pickup", "release", "rim", "backboard", "made", "floor", "stuck", "out_of_time".
+    ``normal`` is the unit contact normal for "rim" and "backboard", else None.
+    """
+
+    kind: str
+    t: float
+    position: np.ndarray
+    normal: np.ndarray = None
+
+
+@dataclass(frozen=True)
+class Flight:
+    """The ball's free flight from release to its outcome, sampled at the simulation rate.
+
+    ``t`` (K,) in s (the first sample is the release instant), ``position`` and ``velocity`` (K, 3) of the
+    ball's centre in m and m/s, ``state`` (K,) one of "free", "stuck", "done" per sample. ``events`` are
+    the contacts and the outcome in time order, each solved exactly on the parabola between samples.
+    ``outcome`` is "made" or "missed"; ``t_made`` is the time the make was decided (nan if missed).
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    state: np.ndarray
+    events: tuple
+    outcome: str
+    made: bool
+    t_made: float
+    rule: str
+
+
+@dataclass(frozen=True)
+class ShotPlan:
+    """A shot decided before the throw: release state, flight time and whether it can score.
+
+    ``feasible`` means a motion within every position and velocity limit that scores exists and was
+    chosen; otherwise ``reason`` is a sentence a student can act on. ``expected_outcome`` is "made",
+    "missed" or "unreachable" and always equals the outcome ``simulate_shot`` produces with the same
+    arguments. ``peak_speed_ratio`` (4,) is max_t |qdot_i(t)| / qdot_max_i over the whole planned motion.
+    """
+
+    feasible: bool
+    reason: str
+    expected_outcome: str
+    strategy: str
+    release: np.ndarray
+    hoop: np.ndarray
+    pile: np.ndarray
+    flight_time: float
+    v0: np.ndarray
+    q_pile: np.ndarray
+    q_rel: np.ndarray
+    qdot_rel: np.ndarray
+    peak_speed_ratio: np.ndarray
+    entry_angle: float
+    lock_prismatic: bool
+
+
+@dataclass(frozen=True)
+class ShotResult:
+    """A simulated throw: pickup, windup and release, flight, follow-through, home.
+
+    Per sample (N,): ``t`` (s), ``q`` and ``qdot`` (N, 4), ``tip`` (N, 3), ``ball_position`` and
+    ``ball_velocity`` (N, 3), ``ball_state`` (N,) one of "ground", "held", "free", "stuck", "done",
+    ``saturated`` (N, 4) True where the tracker clamped that joint's velocity or position.
+    ``phase_times`` (4,) are the boundaries of the three phases; ``t_release`` the release instant.
+    ``release_velocity_error`` is |J qdot - v0| at release, m/s. The limits the run obeyed are kept so a
+    plot needs nothing else.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    tip: np.ndarray
+    ball_position: np.ndarray
+    ball_velocity: np.ndarray
+    ball_state: np.ndarray
+    saturated: np.ndarray
+    events: tuple
+    outcome: str
+    made: bool
+    diagnosis: str
+    plan: ShotPlan
+    hoop: object
+    phase_times: np.ndarray
+    t_release: float
+    release_velocity_error: float
+    tracking: str
+    q_min: np.ndarray
+    q_max: np.ndarray
+    qdot_max: np.ndarray
