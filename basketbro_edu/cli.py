@@ -1,0 +1,159 @@
+"""The ``basketbro`` command: inverse kinematics of a point, a whole shot, the README figures.
+
+    basketbro ik X Y Z [--lock-prismatic] [--method newton|dls]
+    basketbro shoot [--release X Y Z] [--hoop X Y Z] [--lock-prismatic] [--strategy S] [--out DIR]
+    basketbro figures [--out DIR]
+
+Bad arguments print a one-line message and exit with code 2; nothing prints a traceback for them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import court
+
+STRATEGIES = ("planned", "fixed", "min_speed", "clean_entry")
+
+
+class _UsageError(Exception):
+    """A user's argument was wrong: print the message, exit 2."""
+
+
+def _fmt_vector(values, unit="m"):
+    return "(" + ", ".join(f"{v:+.3f}" for v in values) + f") {unit}"
+
+
+def _fmt_q(q):
+    from .arm import JOINT_NAMES, JOINT_UNITS
+
+    return ", ".join(
+        f"{name} = {math.degrees(v):+7.2f} deg" if unit == "rad" else f"{name} = {v:.3f} m"
+        for name, unit, v in zip(JOINT_NAMES, JOINT_UNITS, q)
+    )
+
+
+def _ik(args) -> int:
+    from .arm import Arm
+
+    arm = Arm(lock_prismatic=args.lock_prismatic)
+    p = np.array(args.point, dtype=float)
+    result = arm.ik(p, method=args.method)
+    mode = "locked (d = 0, reach 2 m)" if arm.lock_prismatic else "free (reach 5 m)"
+    print(f"target p = {_fmt_vector(p)}, |p| = {np.linalg.norm(p):.3f} m, arm {mode}")
+    print(f"{args.method}: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
+    if result.reason == "unreachable":
+        limit = 2.0 if arm.lock_prismatic else 5.0
+        print(f"The target is outside the workspace (|p| > {limit:g} m): move it closer to the shoulder.")
+        return 1
+    print(f"q = {_fmt_q(result.q)}")
+    family = arm.ik_solutions(p)
+    lo, hi = family.d_interval
+    if not arm.lock_prismatic:
+        print(f"the prismatic interval: any d in [{lo:.3f}, {hi:.3f}] m reaches p")
+    d = float(family.configurations[0][2]) if len(family.configurations) else lo
+    print(f"redundant alternatives at d = {d:.3f} m:")
+    for label, q in zip(family.labels_at(d), family.at(d)):
+        print(f"  {label:<28} {_fmt_q(q)}   tip error {np.linalg.norm(arm.fk(q) - p):.1e} m")
+    return 0 if result.converged else 1
+
+
+def _shoot(args) -> int:
+    from .arm import Arm
+    from .shot import simulate_shot
+
+    arm = Arm(lock_prismatic=args.lock_prismatic)
+    release = np.array(args.release, dtype=float)
+    hoop = np.array(args.hoop, dtype=float)
+    result = simulate_shot(arm, release, hoop, strategy=args.strategy)
+    plan = result.plan
+    mode = "prismatic locked" if arm.lock_prismatic else "prismatic free"
+    print(f"Basketbro shot ({mode}, strategy {args.strategy!r})")
+    print(f"  release {_fmt_vector(release)}   hoop {_fmt_vector(hoop)}")
+    if plan.expected_outcome != "unreachable":
+        print(f"  flight time {plan.flight_time:.3f} s, release speed {np.linalg.norm(plan.v0):.3f} m/s, "
+              f"entry angle {math.degrees(plan.entry_angle):.1f} deg")
+        print(f"  q_rel    {_fmt_q(plan.q_rel)}")
+        ratios = ", ".join(f"{r:.2f}" for r in plan.peak_speed_ratio)
+        print(f"  peak joint speed / limit: {ratios}")
+    print(f"  plan: {'feasible' if plan.feasible else 'infeasible'}; expected outcome {plan.expected_outcome}")
+    if plan.reason:
+        print(f"  reason: {plan.reason}")
+    print(f"Outcome: {result.outcome.upper()}. {result.diagnosis}")
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    from .viz import save_animation
+    from .viz.plots import plot_joints
+
+    figure = plot_joints(result)
+    figure.savefig(out / "joints.png", dpi=110)
+    page = save_animation(result, out / "shot.html")
+    print(f"Wrote {out / 'joints.png'} and {page} (open it in a browser: it plays offline).")
+    return 0
+
+
+def _figures(args) -> int:
+    from . import figures
+
+    return figures.main(["--out", args.out]) or 0
+
+
+def _vector3(text_values, name):
+    try:
+        values = [float(v) for v in text_values]
+    except ValueError:
+        raise _UsageError(f"{name} must be three numbers in metres, got {' '.join(text_values)}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise _UsageError(f"{name} must be three finite numbers in metres, got {' '.join(text_values)}")
+    return values
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="basketbro", description="A robot arm that shoots a basketball.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    ik = commands.add_parser("ik", help="inverse kinematics of one tip position, with its redundant alternatives")
+    ik.add_argument("point", nargs=3, metavar=("X", "Y", "Z"), help="target tip position in metres")
+    ik.add_argument("--lock-prismatic", action="store_true", help="fix d = 0 (reach 2 m)")
+    ik.add_argument("--method", choices=("newton", "dls"), default="newton")
+    ik.set_defaults(run=_ik)
+
+    shoot = commands.add_parser("shoot", help="plan and simulate a throw; write its joint plot and animation")
+    shoot.add_argument("--release", nargs=3, metavar=("X", "Y", "Z"), default=list(court.DEFAULT_RELEASE),
+                       help="release point in metres (default: %(default)s)")
+    shoot.add_argument("--hoop", nargs=3, metavar=("X", "Y", "Z"), default=list(court.DEFAULT_HOOP),
+                       help="centre of the rim in metres (default: %(default)s)")
+    shoot.add_argument("--lock-prismatic", action="store_true", help="fix d = 0 (reach 2 m)")
+    shoot.add_argument("--strategy", choices=STRATEGIES, default="planned")
+    shoot.add_argument("--out", default="shot_output", help="folder for joints.png and shot.html")
+    shoot.set_defaults(run=_shoot)
+
+    figures = commands.add_parser("figures", help="regenerate the figures/ folder")
+    figures.add_argument("--out", default="figures")
+    figures.set_defaults(run=_figures)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)  # argparse itself exits 2 with a message on malformed arguments
+    try:
+        if args.command == "ik":
+            args.point = _vector3(args.point, "the target X Y Z")
+        elif args.command == "shoot":
+            args.release = _vector3(args.release, "--release")
+            args.hoop = _vector3(args.hoop, "--hoop")
+        return args.run(args)
+    except (_UsageError, ValueError) as error:
+        print(f"basketbro {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
