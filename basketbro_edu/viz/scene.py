@@ -1,0 +1,579 @@
+"""The arm, the ball, the pile and the hoop in meshcat, and the animation of a whole throw.
+
+The scene graph mirrors the joint chain, so one transform per joint moves everything below it::
+
+    basketbro/arm/pan                      Rz(theta_pan)
+    basketbro/arm/pan/tilt                 Ry(-theta_tilt)      (tilt raises the arm: elevation)
+    basketbro/arm/pan/tilt/stage1..3       Tx(k d / 3)          the telescoping rod, three nested stages
+    basketbro/arm/pan/tilt/elbow           Tx(1 + d) Ry(-theta_elbow)
+    basketbro/ball                         T(ball position)     read from the ShotResult, never recomputed
+
+Two backends behind one interface (``Scene(backend=...)``):
+
+- ``"live"``: a meshcat server process (HTTP on 127.0.0.1 only) for class use. It is started through a
+  small wrapper that exits as soon as its parent (the notebook kernel or the script) is gone, even when
+  the parent was SIGKILLed; ``Scene.close()`` and interpreter exit terminate it.
+- ``"static"``: ``StaticWindow`` records every command in-process into a ``meshcat.servers.tree.SceneTree``
+  and writes the same standalone page the server's ``static_html`` gives: the viewer bundle inlined and
+  each command as base64 data. No subprocess, no socket, no port.
+- ``"auto"`` (default): ``$BASKETBRO_VIEWER`` (``live`` or ``static``) if set; else static under the test
+  suite (``BASKETBRO_UNDER_TEST=1``) and in hosted notebooks whose browser cannot reach the kernel's
+  localhost (Colab, JupyterHub, Binder, Kaggle); else live, falling back to static if the server does
+  not start.
+
+Every transform handed to meshcat is a float64 ndarray: its vendored ``transformations.py`` and umsgpack
+fail on lists and float32 arrays under numpy 2.
+"""
+
+from __future__ import annotations
+
+import atexit
+import base64
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import court
+from .._checks import as_choice, as_scalar, as_vector
+from ..arm import D_MAX, LOWER_ARM, UPPER_ARM, Arm
+from . import hoop_drawing
+
+BACKENDS = ("auto", "live", "static")
+
+#: Colours (0xRRGGBB). Chosen distinct so a screenshot can be checked for them.
+BALL_ORANGE = 0xEE6A1B
+ARM_BLUE = 0x1E5FD0
+JOINT_YELLOW = 0xF2C230
+ROD_BLACK = 0x222222
+BASE_GREY = 0x8A8A8A
+RELEASE_GREEN = 0x22CC44
+RIM_RED = 0xC81414
+FLOOR_GREY = 0xB8B8B8
+
+#: Animation frame rate, frames per second (meshcat's default).
+DEFAULT_FPS = 30
+#: Number of nested stages of the telescoping upper arm (each 1 m long, sliding out by d / STAGES).
+STAGES = 3
+
+_ARM_RADIUS = 0.07
+#: The world point drawn at the viewer's orbit centre (m), and the camera's position relative to it in
+#: the viewer's y-up frame (x right, y up, z toward the viewer): world (x, -z, y).
+COURT_MIDDLE = np.array([2.2, 0.0, 0.2])
+CAMERA_POSITION = [-0.8, 1.2, 5.8]
+
+
+def _meshcat():
+    """Import meshcat (once) without its ``zmq.eventloop.ioloop`` DeprecationWarning (upstream #136)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated")
+        import meshcat
+        import meshcat.animation
+        import meshcat.geometry
+        import meshcat.servers.tree
+    return meshcat
+
+
+# -- transforms (always float64 4x4) ---------------------------------------------------------------
+
+
+def translation(p) -> np.ndarray:
+    """Homogeneous translation by p (m), a float64 (4, 4) array."""
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(p, dtype=np.float64)
+    return T
+
+
+def rot_z(angle: float) -> np.ndarray:
+    """Homogeneous rotation by ``angle`` rad about z."""
+    c, s = np.cos(angle), np.sin(angle)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    return T
+
+
+def rot_y(angle: float) -> np.ndarray:
+    """Homogeneous rotation by ``angle`` rad about y (so ``rot_y(-tilt)`` raises +x by ``tilt``)."""
+    c, s = np.cos(angle), np.sin(angle)
+    T = np.eye(4)
+    T[0, 0], T[0, 2], T[2, 0], T[2, 2] = c, s, -s, c
+    return T
+
+
+def joint_transforms(q) -> dict:
+    """The transform of every moving node for joint vector q, keyed by path below ``basketbro/arm``.
+
+    >>> T = joint_transforms([0.0, 0.0, 1.5, 0.0])
+    >>> T["pan/tilt/elbow"][:3, 3].tolist()
+    [2.5, 0.0, 0.0]
+    """
+    pan, tilt, d, elbow = np.asarray(q, dtype=np.float64)
+    out = {"pan": rot_z(pan), "pan/tilt": rot_y(-tilt), "pan/tilt/elbow": translation([UPPER_ARM + d, 0, 0]) @ rot_y(-elbow)}
+    for k in range(1, STAGES + 1):
+        out[f"pan/tilt/stage{k}"] = translation([k * d / STAGES, 0.0, 0.0])
+    return out
+
+
+def _along_x(length: float, start: float = 0.0) -> np.ndarray:
+    """Place a meshcat cylinder (axis y, centred) along +x from ``start`` to ``start + length``."""
+    return translation([start + length / 2, 0.0, 0.0]) @ rot_z(-np.pi / 2)
+
+
+def _torus(major: float, minor: float, n_major: int = 48, n_minor: int = 12):
+    """Vertices and faces of a torus about z (the rim), for ``TriangularMeshGeometry``."""
+    u = np.linspace(0.0, 2 * np.pi, n_major, endpoint=False)
+    v = np.linspace(0.0, 2 * np.pi, n_minor, endpoint=False)
+    U, V = np.meshgrid(u, v, indexing="ij")
+    radius = major + minor * np.cos(V)
+    vertices = np.stack([radius * np.cos(U), radius * np.sin(U), minor * np.sin(V)], axis=-1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
+    a = i * n_minor + j
+    b = ((i + 1) % n_major) * n_minor + j
+    c = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor
+    d = i * n_minor + (j + 1) % n_minor
+    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return vertices, faces
+
+
+def _pile_positions(pile, count: int = 6) -> np.ndarray:
+    """Balls lying around the pick-up point (the picked ball itself is the animated one)."""
+    angles = np.linspace(0.0, 2 * np.pi, count, endpoint=False) + np.pi / 6
+    ring = 2.05 * court.BALL_RADIUS * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], axis=-1)
+    return np.asarray(pile, dtype=np.float64) + ring
+
+
+# -- the server-less backend -----------------------------------------------------------------------
+
+
+def _create_command(data: bytes) -> str:
+    """One recorded command as the page's JavaScript (the format of meshcat's own static page)."""
+    return (
+        '\nfetch("data:application/octet-binary;base64,' + base64.b64encode(data).decode("ascii") + '")\n'
+        "    .then(res => res.arrayBuffer())\n"
+        "    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));\n"
+    )
+
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{bundle}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{commands}
+</script>
+</body>
+</html>
+"""
+
+
+class StaticWindow:
+    """A meshcat ``window`` that needs no server: it records commands and writes a standalone page.
+
+    It implements the protocol ``meshcat.Visualizer(window=...)`` expects, ``send(command)`` and
+    ``get_scene()``, keeping the scene tree exactly as meshcat's server does (a later ``set_object`` on a
+    path replaces the earlier one, ``delete`` prunes). ``commands`` lists every lowered command received,
+    in order, so tests can check what was sent.
+    """
+
+    title = "Basketbro"
+
+    def __init__(self):
+        m = _meshcat()
+        self._tree_factory = m.servers.tree.SceneTree
+        self._find_node = m.servers.tree.find_node
+        self._walk = m.servers.tree.walk
+        self.tree = self._tree_factory()
+        self.commands = []
+
+    def send(self, command):
+        import umsgpack
+
+        data = command.lower()
+        self.commands.append(data)
+        packed = umsgpack.packb(data)
+        path = [part for part in data["path"].split("/") if part]
+        kind = data["type"]
+        if kind == "set_transform":
+            self._find_node(self.tree, path).transform = packed
+        elif kind == "set_object":
+            node = self._find_node(self.tree, path)
+            node.object, node.properties = packed, []
+        elif kind == "set_property":
+            self._find_node(self.tree, path).properties.append(packed)
+        elif kind == "set_animation":
+            self._find_node(self.tree, path).animation = packed
+        elif kind == "delete":
+            if path:
+                parent = self._find_node(self.tree, path[:-1])
+                parent.pop(path[-1], None)
+            else:
+                self.tree = self._tree_factory()
+        else:
+            raise ValueError(f"command must be a meshcat drawing command, got type {kind!r}")
+
+    def get_scene(self) -> str:
+        """The standalone HTML page of the recorded scene (about 0.9 MB: the viewer is inlined)."""
+        m = _meshcat()
+        parts = []
+        for node in self._walk(self.tree):
+            if node.object is not None:
+                parts.append(_create_command(node.object))
+            parts.extend(_create_command(p) for p in node.properties)
+            if node.transform is not None:
+                parts.append(_create_command(node.transform))
+            if node.animation is not None:
+                parts.append(_create_command(node.animation))
+        bundle = Path(m.viewer_assets_path(), "dist", "main.min.js").read_text(encoding="utf-8")
+        return _PAGE.format(title=self.title, bundle=bundle, commands="".join(parts))
+
+    def paths(self, kind=None) -> list:
+        """The paths that received commands (of one ``kind``, e.g. "set_object"), in order."""
+        return [c["path"] for c in self.commands if kind is None or c["type"] == kind]
+
+    def close(self):
+        """Nothing to stop: the static window owns no process."""
+
+
+# -- the live backend ------------------------------------------------------------------------------
+
+# Runs the meshcat server in a child that (1) serves HTTP on 127.0.0.1 only and (2) exits when its
+# parent is gone: os.getppid() changes when the parent dies, even by SIGKILL, which atexit cannot catch.
+_SERVER_WRAPPER = """
+import os, sys, threading, time, warnings
+parent = int(sys.argv[1])
+def watch():
+    while os.getppid() == parent:
+        time.sleep(0.25)
+    os._exit(0)
+threading.Thread(target=watch, daemon=True).start()
+warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated")
+import tornado.web
+_listen = tornado.web.Application.listen
+tornado.web.Application.listen = lambda self, port, **kw: _listen(self, port, address="127.0.0.1", **kw)
+sys.argv = ["meshcat-server"]
+from meshcat.servers.zmqserver import main
+main()
+"""
+
+
+def _stop(proc):
+    if proc is not None and proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=3)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def start_live_window(timeout: float = 10.0):
+    """Start a meshcat server (see the module docstring) and connect a ``ViewerWindow`` to it.
+
+    The returned window has ``server_proc`` (the child process) and ``close()``; the process is also
+    stopped at interpreter exit and exits by itself when this process dies.
+    """
+    import contextlib
+    import io
+    import time
+
+    _meshcat()
+    from meshcat.visualizer import ViewerWindow
+
+    proc = subprocess.Popen(
+        [sys.executable, "-u", "-c", _SERVER_WRAPPER, str(os.getpid())],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # a cell interrupt (SIGINT to the kernel's group) must not stop the viewer
+    )
+    atexit.register(_stop, proc)
+    deadline = time.monotonic() + timeout
+    zmq_url = web_url = None
+    while web_url is None:
+        line = proc.stdout.readline().decode("utf-8").strip()
+        if line.startswith("zmq_url="):
+            zmq_url = line.split("=", 1)[1]
+        elif line.startswith("web_url="):
+            web_url = line.split("=", 1)[1]
+        elif not line and (proc.poll() is not None or time.monotonic() > deadline):
+            _stop(proc)
+            raise RuntimeError("the meshcat server did not start")
+    proc.stdout.close()
+    with contextlib.redirect_stdout(io.StringIO()):
+        window = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
+    window.server_proc = proc
+    window.web_url = web_url
+
+    def close():
+        window.zmq_socket.close(linger=0)
+        _stop(proc)
+
+    window.close = close
+    return window
+
+
+def _hosted_notebook() -> bool:
+    """True where the browser usually cannot reach the kernel's localhost (hosted notebook services)."""
+    hosted_env = ("JUPYTERHUB_SERVICE_PREFIX", "JUPYTERHUB_API_TOKEN", "BINDER_SERVICE_HOST", "KAGGLE_KERNEL_RUN_TYPE")
+    return "google.colab" in sys.modules or any(os.environ.get(name) for name in hosted_env)
+
+
+def choose_backend(backend: str = "auto") -> str:
+    """Resolve ``"auto"`` to ``"live"`` or ``"static"`` (rules in the module docstring).
+
+    >>> choose_backend("static")
+    'static'
+    """
+    backend = as_choice(backend, "backend", BACKENDS)
+    if backend != "auto":
+        return backend
+    forced = os.environ.get("BASKETBRO_VIEWER", "")
+    if forced in ("live", "static"):
+        return forced
+    if os.environ.get("BASKETBRO_UNDER_TEST") == "1" or _hosted_notebook():
+        return "static"
+    return "live"
+
+
+# -- the scene -------------------------------------------------------------------------------------
+
+
+class Scene:
+    """The Basketbro scene in meshcat: floor, base, arm, ball, pile, release marker and hoop.
+
+    Parameters
+    ----------
+    arm:
+        The ``Arm`` drawn (default ``Arm()``); its home pose is shown first.
+    backend:
+        ``"auto"`` (default), ``"live"`` or ``"static"``; see the module docstring.
+    release, hoop, pile:
+        Where to draw the release marker (m), the hoop (a (3,) rim centre or a ``Hoop``) and the pile (m);
+        defaults from ``basketbro_edu.court``.
+
+    >>> scene = Scene(backend="static")
+    >>> scene.set_configuration([0.0, 0.5, 1.0, -0.3])
+    >>> scene.window.commands[-1]["path"]
+    '/meshcat/basketbro/arm/pan/tilt/elbow'
+    >>> len(scene.html()) > 500_000
+    True
+    """
+
+    def __init__(self, arm=None, *, backend="auto", release=None, hoop=None, pile=None):
+        self.arm = Arm() if arm is None else arm
+        self.backend = choose_backend(backend)
+        m = _meshcat()
+        if self.backend == "live":
+            try:
+                window = start_live_window()
+            except (RuntimeError, OSError) as error:
+                if backend == "live":
+                    raise
+                warnings.warn(f"the live meshcat viewer did not start ({error}); using the static page")
+                self.backend, window = "static", StaticWindow()
+        else:
+            window = StaticWindow()
+        self.window = window
+        self.vis = m.Visualizer(window=window)
+        self._g = m.geometry
+        self._animation = m.animation
+        self._build_static()
+        self.set_release(court.DEFAULT_RELEASE if release is None else release)
+        self.set_hoop(court.DEFAULT_HOOP if hoop is None else hoop)
+        self.set_pile(court.DEFAULT_PILE if pile is None else pile)
+        self.set_configuration(self.arm.home)
+        self.set_ball(self.pile)
+
+    def __repr__(self):
+        return f"Scene(backend={self.backend!r})"
+
+    # -- building --------------------------------------------------------------------------------
+
+    def _mesh(self, path, geometry, color, transform=None, opacity=1.0):
+        material = self._g.MeshLambertMaterial(color=color, opacity=opacity)
+        node = self.vis[path]
+        node.set_object(geometry, material)
+        if transform is not None:
+            node.set_transform(np.asarray(transform, dtype=np.float64))
+
+    def _build_static(self):
+        g = self._g
+        self.vis["/Axes"].set_property("visible", False)
+        # The viewer orbits about the world origin: shift the court so that its middle sits there, and
+        # look at it from the shooter's right side, a little above the rim (position in the camera's y-up frame).
+        self.vis["basketbro"].set_transform(translation(-COURT_MIDDLE))
+        self.vis["/Grid"].set_transform(translation(np.array([0.0, 0.0, court.FLOOR_Z + 0.002]) - COURT_MIDDLE))
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", CAMERA_POSITION)
+        self._mesh("basketbro/floor", g.Box([12.0, 8.0, 0.02]), FLOOR_GREY, translation([2.5, 0.0, court.FLOOR_Z - 0.01]))
+        base_height = -court.FLOOR_Z
+        self._mesh("basketbro/base", g.Cylinder(base_height, 0.12), BASE_GREY,
+                   translation([0.0, 0.0, court.FLOOR_Z + base_height / 2]) @ _x_to_z())
+        arm = "basketbro/arm/pan"
+        self._mesh(f"{arm}/turret", g.Cylinder(0.25, 0.16), BASE_GREY, translation([0.0, 0.0, -0.12]) @ _x_to_z())
+        self._mesh(f"{arm}/tilt/shoulder", g.Sphere(0.13), JOINT_YELLOW)
+        self._mesh(f"{arm}/tilt/sleeve", g.Cylinder(UPPER_ARM, _ARM_RADIUS), ARM_BLUE, _along_x(UPPER_ARM))
+        for k in range(1, STAGES + 1):
+            radius = _ARM_RADIUS * (1.0 - 0.18 * k)
+            self._mesh(f"{arm}/tilt/stage{k}/rod", g.Cylinder(UPPER_ARM, radius), ROD_BLACK, _along_x(UPPER_ARM))
+        self._mesh(f"{arm}/tilt/elbow/joint", g.Sphere(0.1), JOINT_YELLOW)
+        self._mesh(f"{arm}/tilt/elbow/forearm", g.Cylinder(LOWER_ARM, 0.055), ARM_BLUE, _along_x(LOWER_ARM))
+        self._mesh(f"{arm}/tilt/elbow/magnet", g.Sphere(0.06), ROD_BLACK, translation([LOWER_ARM, 0.0, 0.0]))
+        self._mesh("basketbro/ball", g.Sphere(court.BALL_RADIUS), BALL_ORANGE)
+
+    def set_release(self, release):
+        """Draw the release marker (green, as in the report) at ``release`` (m)."""
+        self.release = as_vector(release, "release")
+        self._mesh("basketbro/release", self._g.Sphere(0.06), RELEASE_GREEN, translation(self.release), opacity=0.8)
+
+    def set_pile(self, pile):
+        """Draw the pile of balls around ``pile`` (m), the pick-up point on the floor."""
+        self.pile = as_vector(pile, "pile")
+        self.vis["basketbro/pile"].delete()
+        for k, p in enumerate(_pile_positions(self.pile)):
+            self._mesh(f"basketbro/pile/ball{k}", self._g.Sphere(court.BALL_RADIUS), BALL_ORANGE, translation(p))
+
+    def set_hoop(self, hoop):
+        """Draw the hoop: the rim torus, a hint of the net and the backboard, to scale."""
+        g = self._g
+        self.hoop = hoop
+        drawing = hoop_drawing(hoop)
+        self.vis["basketbro/hoop"].delete()
+        vertices, faces = _torus(drawing.rim_radius + drawing.tube_radius, drawing.tube_radius)
+        self._mesh("basketbro/hoop/rim", g.TriangularMeshGeometry(vertices, faces), RIM_RED, translation(drawing.center))
+        # The net: lines from the rim down to a narrower ring 0.4 m below.
+        angles = np.linspace(0.0, 2 * np.pi, 16, endpoint=False)
+        top = np.stack([drawing.rim_radius * np.cos(angles), drawing.rim_radius * np.sin(angles), np.zeros(16)], -1)
+        bottom = top * [0.6, 0.6, 0.0] + [0.0, 0.0, -0.4]
+        segments = np.stack([top, np.roll(bottom, 1, axis=0), top, np.roll(bottom, -1, axis=0)], 1).reshape(-1, 3)
+        net = g.LineSegments(g.PointsGeometry(segments.T.astype(np.float32)), g.LineBasicMaterial(color=0xF4F4F4))
+        self.vis["basketbro/hoop/net"].set_object(net)
+        self.vis["basketbro/hoop/net"].set_transform(translation(drawing.center))
+        normal = drawing.board_normal
+        heading = np.arctan2(normal[1], normal[0])
+        self._mesh("basketbro/hoop/backboard", g.Box([0.03, drawing.board_width, drawing.board_height]), 0xF8F8F8,
+                   translation(drawing.board_center) @ rot_z(heading), opacity=0.85)
+
+    # -- moving ----------------------------------------------------------------------------------
+
+    def set_configuration(self, q):
+        """Pose the arm at joint vector q (rad, rad, m, rad)."""
+        q = as_vector(q, "q", 4, "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
+        for path, T in joint_transforms(q).items():
+            self.vis[f"basketbro/arm/{path}"].set_transform(T)
+        self.q = q
+
+    def set_ball(self, position):
+        """Put the ball's centre at ``position`` (m)."""
+        self.vis["basketbro/ball"].set_transform(translation(as_vector(position, "position")))
+
+    def animate(self, result, *, fps=DEFAULT_FPS, play=True, repetitions=1):
+        """Play a ``ShotResult`` at its real time base: frame k shows the state at t[0] + k / fps.
+
+        The ball is drawn where the result says (at the pile, held at the tip, flying, stuck in the
+        hoop); the arm follows through to home. The scene's release marker, hoop and pile are set from
+        the result's plan first.
+        """
+        fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
+        plan = getattr(result, "plan", None)
+        if plan is not None:
+            self.set_release(plan.release)
+            if plan.pile is not None:
+                self.set_pile(plan.pile)
+        if result.hoop is not None:
+            self.set_hoop(result.hoop)
+        t = np.asarray(result.t, dtype=np.float64)
+        frames = np.arange(int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1)
+        times = t[0] + frames / fps
+        q = np.stack([np.interp(times, t, result.q[:, j]) for j in range(4)], axis=-1)
+        # The ball's position is sampled, not interpolated, across state changes (release, sticking).
+        index = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 1)
+        ball = np.asarray(result.ball_position, dtype=np.float64)[index]
+        self.set_configuration(q[0])
+        self.set_ball(ball[0])
+        animation = self._animation.Animation(default_framerate=fps)
+        for k in frames:
+            with animation.at_frame(self.vis, int(k)) as frame:
+                for path, T in joint_transforms(q[k]).items():
+                    frame[f"basketbro/arm/{path}"].set_transform(T)
+                frame["basketbro/ball"].set_transform(translation(ball[k]))
+        self.vis.set_animation(animation, play=play, repetitions=repetitions)
+        self.frame_times = times
+        return self
+
+    show_shot = animate
+
+    # -- output ----------------------------------------------------------------------------------
+
+    def html(self) -> str:
+        """The standalone page of the current scene (either backend)."""
+        return self.window.get_scene()
+
+    def save(self, path) -> Path:
+        """Write the standalone page to ``path`` (parents created) and return the path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.html(), encoding="utf-8")
+        return path
+
+    def show(self, height=420, *, path=None, inline=None):
+        """The object a notebook cell returns to display the scene.
+
+        Live: an iframe on the viewer's URL. Static: the page is written to ``path`` (default
+        ``_output/basketbro_scene.html`` next to the notebook) and shown as an iframe with that relative
+        ``src``, so the notebook stays small. ``inline=True`` embeds the page in the output instead
+        (``srcdoc``, about 1 MB; the default in Colab, which serves no local files).
+        """
+        from IPython.display import HTML, IFrame
+
+        if self.backend == "live":
+            return IFrame(self.vis.url(), width="100%", height=height)
+        if inline is None:
+            inline = "google.colab" in sys.modules
+        if inline:
+            srcdoc = self.html().replace("&", "&amp;").replace('"', "&quot;")
+            return HTML(f'<iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+        path = Path("_output/basketbro_scene.html" if path is None else path)
+        self.save(path)
+        return IFrame(path.as_posix(), width="100%", height=height)
+
+    def _ipython_display_(self):
+        from IPython.display import display
+
+        display(self.show())
+
+    def close(self):
+        """Stop the live server (if any). The static backend owns no process."""
+        close = getattr(self.window, "close", None)
+        if callable(close):
+            close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _x_to_z() -> np.ndarray:
+    """Turn a meshcat cylinder (axis y) to stand along z."""
+    return np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+
+
+def save_animation(result, path, *, fps=DEFAULT_FPS, arm=None) -> Path:
+    """Write the self-contained animation page of a ``ShotResult`` to ``path``; return the path.
+
+    The page embeds the viewer and the whole animation (no external URL) and plays from ``file://``.
+    It is built by the server-less backend: no process, no socket.
+    """
+    scene = Scene(arm, backend="static")
+    scene.animate(result, fps=fps)
+    return scene.save(path)
