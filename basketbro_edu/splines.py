@@ -1,0 +1,191 @@
+"""Joint-space splines: cubic and quintic segments between two boundary states.
+
+A segment moves every joint from a start state to a target state in a time ``T`` (s) as a polynomial of the
+local time ``tau`` in [0, T]::
+
+    q(tau) = c0 + c1 tau + c2 tau^2 + c3 tau^3 + c4 tau^4 + c5 tau^5
+
+- a **cubic Hermite** segment fixes position and velocity at both ends (4 conditions, c4 = c5 = 0): the
+  report's segments. Velocity is continuous where two segments meet, acceleration is not;
+- a **quintic** segment also fixes the accelerations (6 conditions, zero by default), so the acceleration is
+  continuous too: the report's "expansion goal".
+
+The coefficients are linear in the boundary values, ``c = M(T) b`` with ``b = (q0, qdot0, qddot0, qf, qdotf,
+qddotf)``; ``boundary_matrix`` is that one formula, and both the segments here and the tracker's re-spline
+(``basketbro_edu.tracking``) use it. Every function is vectorised: boundary values of shape (..., J) (J joints,
+any batch of shots in front) broadcast together.
+
+``task_space_path`` is the alternative the report also tried: a cubic in Cartesian tip space followed by
+velocity-level inverse kinematics, for comparison plots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import _as_float_array, _require_finite, as_scalar, as_vector
+
+
+def boundary_matrix(T, order=3):
+    """M(T) with ``c = M(T) @ b``: polynomial coefficients from boundary values; shape T.shape + (6, 6).
+
+    ``b = (q0, qdot0, qddot0, qf, qdotf, qddotf)`` and ``c = (c0, ..., c5)``. For ``order=3`` (cubic Hermite)
+    the accelerations are ignored and c4 = c5 = 0::
+
+        c2 = (3 (qf - q0) - (2 qdot0 + qdotf) T) / T^2,   c3 = (-2 (qf - q0) + (qdot0 + qdotf) T) / T^3
+
+    For ``order=5`` (quintic)::
+
+        c3 = (20 (qf - q0) - (8 qdotf + 12 qdot0) T - (3 qddot0 - qddotf) T^2) / (2 T^3)
+        c4 = (30 (q0 - qf) + (14 qdotf + 16 qdot0) T + (3 qddot0 - 2 qddotf) T^2) / (2 T^4)
+        c5 = (12 (qf - q0) - 6 (qdotf + qdot0) T - (qddot0 - qddotf) T^2) / (2 T^5)
+
+    >>> boundary_matrix(1.0)[2]  # c2 = 3 (qf - q0) - 2 qdot0 - qdotf for T = 1
+    array([-3., -2.,  0.,  3., -1.,  0.])
+    """
+    T = np.asarray(T, dtype=float)
+    M = np.zeros(T.shape + (6, 6))
+    M[..., 0, 0] = 1.0
+    M[..., 1, 1] = 1.0
+    if order == 3:
+        M[..., 2, :] = np.stack(np.broadcast_arrays(-3 / T**2, -2 / T, 0.0 * T, 3 / T**2, -1 / T, 0.0 * T), -1)
+        M[..., 3, :] = np.stack(np.broadcast_arrays(2 / T**3, 1 / T**2, 0.0 * T, -2 / T**3, 1 / T**2, 0.0 * T), -1)
+    elif order == 5:
+        M[..., 2, 2] = 0.5
+        M[..., 3, :] = np.stack([-20 / T**3, -12 / T**2, -3 / T, 20 / T**3, -8 / T**2, 1 / T], -1) / 2
+        M[..., 4, :] = np.stack([30 / T**4, 16 / T**3, 3 / T**2, -30 / T**4, 14 / T**3, -2 / T**2], -1) / 2
+        M[..., 5, :] = np.stack([-12 / T**5, -6 / T**4, -1 / T**3, 12 / T**5, -6 / T**4, 1 / T**3], -1) / 2
+    else:
+        raise ValueError(f"order must be 3 (cubic) or 5 (quintic), got {order!r}")
+    return M
+
+
+def monomials(tau):
+    """Rows (tau^k, d/dtau tau^k, d^2/dtau^2 tau^k) for k = 0..5: shape tau.shape + (3, 6)."""
+    tau = np.asarray(tau, dtype=float)
+    k = np.arange(6)
+    t = tau[..., None]
+    V = np.zeros(tau.shape + (3, 6))
+    V[..., 0, :] = t**k
+    V[..., 1, 1:] = k[1:] * t ** (k[1:] - 1)
+    V[..., 2, 2:] = k[2:] * (k[2:] - 1) * t ** (k[2:] - 2)
+    return V
+
+
+def _as_state(value, name):
+    array = _as_float_array(value, name, "a finite array of joint values (..., J)")
+    _require_finite(array, name, "an array of joint values (..., J)", value)
+    return array
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One polynomial segment: ``coefficients`` (6, ..., J) with c_k multiplying tau^k, over ``duration`` s.
+
+    Evaluate with ``position(t)``, ``velocity(t)``, ``acceleration(t)`` or ``evaluate(t)`` (all three), where
+    ``t`` is the local time in s (0 at the start), a scalar or an array of M times: the result has shape
+    (..., J) for a scalar, (M, ..., J) for an array. The polynomial is meant for t in [0, duration].
+    """
+
+    coefficients: np.ndarray
+    duration: np.ndarray
+    order: int
+
+    def evaluate(self, t):
+        """(q, qdot, qddot) at local times t (s)."""
+        t = _as_state(t, "t")
+        V = monomials(t)  # t.shape + (3, 6)
+        c = self.coefficients
+        out = np.tensordot(V, c, axes=([-1], [0]))  # t.shape + (3,) + batch + (J,)
+        axis = t.ndim
+        return tuple(np.take(out, i, axis=axis) for i in range(3))
+
+    def position(self, t):
+        """q(t), rad or m per joint."""
+        return self.evaluate(t)[0]
+
+    def velocity(self, t):
+        """qdot(t), rad/s or m/s per joint."""
+        return self.evaluate(t)[1]
+
+    def acceleration(self, t):
+        """qddot(t), rad/s^2 or m/s^2 per joint."""
+        return self.evaluate(t)[2]
+
+
+def _segment(order, T, q0, qdot0, qddot0, qf, qdotf, qddotf):
+    T = as_scalar(T, "T", "segment duration in seconds", positive=True)
+    names = ("q0", "qdot0", "qddot0", "qf", "qdotf", "qddotf")
+    values = [_as_state(v, n) for v, n in zip((q0, qdot0, qddot0, qf, qdotf, qddotf), names)]
+    try:
+        b = np.stack(np.broadcast_arrays(*values))  # (6, ..., J)
+    except ValueError:
+        shapes = ", ".join(f"{n} {v.shape}" for n, v in zip(names, values))
+        raise ValueError(f"the boundary values must have broadcastable shapes (..., J), got {shapes}") from None
+    c = np.tensordot(boundary_matrix(T, order), b, axes=([1], [0]))
+    return Segment(coefficients=c, duration=np.float64(T), order=order)
+
+
+def cubic(q0, qdot0, qf, qdotf, T):
+    """The cubic Hermite segment from (q0, qdot0) to (qf, qdotf) in T seconds.
+
+    >>> s = cubic([0.0, 1.0], [0.0, 0.0], [1.0, 1.0], [0.0, 0.0], 2.0)
+    >>> s.position(1.0), s.velocity(1.0)  # halfway, peak speed 1.5 (qf - q0) / T
+    (array([0.5, 1. ]), array([0.75, 0.  ]))
+    """
+    return _segment(3, T, q0, qdot0, 0.0, qf, qdotf, 0.0)
+
+
+def quintic(q0, qdot0, qf, qdotf, T, qddot0=0.0, qddotf=0.0):
+    """The quintic segment from (q0, qdot0, qddot0) to (qf, qdotf, qddotf) in T s (accelerations 0 by default).
+
+    >>> s = quintic(0.0, 0.0, 1.0, 0.0, 1.0)
+    >>> float(s.velocity(0.5)), float(s.acceleration(0.0)), float(s.acceleration(1.0))  # peak 15/8
+    (1.875, 0.0, 0.0)
+    """
+    return _segment(5, T, q0, qdot0, qddot0, qf, qdotf, qddotf)
+
+
+# -- the task-space alternative --------------------------------------------------------------------------
+
+
+def task_space_path(arm, q_start, p_goal, v_goal, T, *, rate=100.0):
+    """Move the tip along a Cartesian cubic to ``p_goal`` with velocity ``v_goal``, joints by IK per sample.
+
+    The tip reference is the cubic Hermite segment from (fk(q_start), 0) to (p_goal, v_goal) over T s. Each
+    sample takes one Newton step of inverse kinematics toward the next reference point (pseudo-inverse for the
+    free arm, the inverse over the active joints for the locked one), which is velocity-level IK with the
+    tracking error fed back::
+
+        q_{k+1} = q_k + J^+(q_k) (p_ref(t_{k+1}) - fk(q_k)),   qdot_{k+1} = (q_{k+1} - q_k) / dt
+
+    No joint limit is applied: this is the comparison the report made (task-space paths look unnatural for a
+    throw and can demand large joint speeds). Returns ``(t, q, qdot, p_ref)`` with shapes (K,), (K, 4),
+    (K, 4), (K, 3), K = round(T rate) + 1.
+
+    >>> from basketbro_edu.arm import Arm
+    >>> arm = Arm()
+    >>> t, q, qdot, p_ref = task_space_path(arm, arm.home, [1.5, 0.0, 0.5], [0.0, 0.0, 1.0], 1.0)
+    >>> bool(np.linalg.norm(arm.fk(q[-1]) - [1.5, 0.0, 0.5]) < 1e-4)
+    True
+    """
+    q = as_vector(q_start, "q_start", 4, "joint vector (rad, rad, m, rad)").copy()
+    p_goal = as_vector(p_goal, "p_goal")
+    v_goal = as_vector(v_goal, "v_goal", 3, "tip velocity in m/s")
+    T = as_scalar(T, "T", "duration in seconds", positive=True)
+    rate = as_scalar(rate, "rate", "rate in Hz", positive=True)
+    steps = max(1, int(round(T * rate)))
+    dt = T / steps
+    t = np.arange(steps + 1) * dt
+    p_ref = cubic(arm.fk(q), np.zeros(3), p_goal, v_goal, T).position(t)
+    Q = np.empty((steps + 1, 4))
+    Qdot = np.zeros((steps + 1, 4))
+    Q[0] = q
+    for k in range(steps):
+        step = np.zeros(4)
+        step[arm.active] = np.linalg.pinv(arm.active_jacobian(Q[k])) @ (p_ref[k + 1] - arm.fk(Q[k]))
+        Q[k + 1] = Q[k] + step
+        Qdot[k + 1] = step / dt
+    return t, Q, Qdot, p_ref

@@ -1,0 +1,194 @@
+"""Executing a chain of joint-space segments, with or without the arm's limits.
+
+``tracking="clamped"`` is the report's method. At every sample k, with the segment's target
+(qf, qdotf) due at sample e, the tracker
+
+1. re-splines from the actual state (q_k, qdot_k) to the target with the remaining time (e - k) dt, exactly as
+   ``basketbro_edu.splines`` builds a segment (``c = M(T) b``);
+2. takes that spline's state one step later, (q_s, qdot_s) at tau = dt;
+3. clamps each joint velocity to [-qdot_max, qdot_max] and each step q_s - q_k to [-qdot_max dt, qdot_max dt]
+   (so the average speed over the step obeys the limit too);
+4. integrates and clamps the position to [q_min, q_max]; a joint stopped by a position limit stops
+   (its velocity becomes 0).
+
+A clamp that changes a value by more than 1e-12 marks that joint and sample as saturated.
+
+Limits are therefore never exceeded at any sample. When no clamp binds, step 1 rebuilds the very spline being
+followed (a cubic is fixed by its end states), so the clamped execution equals the ideal one to rounding.
+When a clamp binds, the re-spline brings the joint back toward its target with the time left: the arm arrives
+at the release point, but late joints arrive with the wrong velocity and the ball misses.
+
+``tracking="ideal"`` evaluates the planned splines at the samples with no limit at all (for comparison plots).
+
+Everything is vectorised over a batch of N shots: arrays of shape (N, 4); only time is a Python loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import as_batch, as_choice, as_scalar
+from .splines import boundary_matrix, monomials
+
+TRACKING_MODES = ("clamped", "ideal")
+#: A clamp that changes a value by less than this (m, rad, m/s, rad/s) is rounding, not saturation.
+_ROUNDING = 1e-12
+_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
+
+
+@dataclass(frozen=True)
+class Tracked:
+    """The executed joint motion of N shots sampled at ``rate`` Hz.
+
+    ``t`` (K,) in s. With ``record=True``: ``q``, ``qdot`` (N, K, 4) and ``saturated`` (N, K, 4) (True where a
+    clamp changed that joint's velocity, step or position at that sample); else these are None.
+    ``segment_ends`` (S,) are the sample indices where each segment's target was due, ``q_end`` and ``qdot_end``
+    (N, S, 4) the actual states there, and ``saturated_in_segment`` (N, S, 4) whether a joint was clamped at
+    any sample of that segment.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    saturated: np.ndarray
+    segment_ends: np.ndarray
+    q_end: np.ndarray
+    qdot_end: np.ndarray
+    saturated_in_segment: np.ndarray
+    tracking: str
+
+
+def _targets(segments, q_start):
+    """Check the segments; return (steps, start state (N, 3, 4), targets [(N, 3, 4)]) broadcast to one N."""
+    steps, goals = [], []
+    for i, segment in enumerate(segments):
+        if not isinstance(segment, (tuple, list)) or len(segment) != 3:
+            raise ValueError(f"segments[{i}] must be (steps, q_target, qdot_target), got {segment!r}")
+        count, q_target, qdot_target = segment
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise ValueError(f"segments[{i}] steps must be a positive integer number of samples, got {count!r}")
+        qf, _ = as_batch(q_target, f"segments[{i}] q_target", 4, _Q_WHAT)
+        vf, _ = as_batch(qdot_target, f"segments[{i}] qdot_target", 4, "joint velocity (rad/s, m/s)")
+        steps.append(int(count))
+        goals.append((qf, vf))
+    q0, _ = as_batch(q_start, "q_start", 4, _Q_WHAT)
+    sizes = {a.shape[0] for pair in goals for a in pair} | {q0.shape[0]}
+    n = max(sizes)
+    if sizes - {1, n}:
+        raise ValueError(f"q_start and the segment targets must have 1 or N rows each, got sizes {sorted(sizes)}")
+    state = np.zeros((n, 3, 4))
+    state[:, 0] = q0
+    targets = []
+    for qf, vf in goals:
+        goal = np.zeros((n, 3, 4))
+        goal[:, 0], goal[:, 1] = qf, vf
+        targets.append(goal)
+    return steps, state, targets
+
+
+def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, record=True):
+    """Execute a chain of segments from ``q_start`` (at rest) for a batch of shots; returns ``Tracked``.
+
+    Parameters
+    ----------
+    arm:
+        The ``Arm`` whose limits ``q_min``, ``q_max``, ``qdot_max`` the clamped tracker obeys.
+    q_start:
+        (4,) or (N, 4) start configuration (velocity and acceleration zero).
+    segments:
+        Sequence of ``(steps, q_target, qdot_target)``: the target state, (4,) or (N, 4), due ``steps``
+        samples after the previous one (all shots share the timing). Target accelerations are zero.
+    rate:
+        Samples per second, Hz; dt = 1 / rate.
+    tracking:
+        "clamped" (the report's re-spline with limits) or "ideal" (the splines, no limit).
+    order:
+        3 for cubic Hermite segments (the report), 5 for quintic (zero boundary accelerations).
+    record:
+        Keep every sample (N, K, 4); ``False`` keeps only the states at the segment ends (for make maps).
+
+    >>> from basketbro_edu.arm import Arm
+    >>> arm = Arm()
+    >>> run = track(arm, arm.home, [(100, [0.5, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0])])
+    >>> run.q_end[0, 0].round(12), bool(run.saturated.any())
+    (array([0.5, 0. , 1. , 0. ]), False)
+    """
+    tracking = as_choice(tracking, "tracking", TRACKING_MODES)
+    if order not in (3, 5):
+        raise ValueError(f"order must be 3 (cubic) or 5 (quintic), got {order!r}")
+    rate = as_scalar(rate, "rate", "sample rate in Hz", positive=True)
+    if isinstance(segments, (str, bytes)) or not hasattr(segments, "__len__") or len(segments) == 0:
+        raise ValueError(f"segments must be a non-empty sequence of (steps, q_target, qdot_target), got {segments!r}")
+    steps, state, targets = _targets(segments, q_start)
+    n = state.shape[0]
+    dt = 1.0 / rate
+    ends = np.cumsum(steps)
+    K = int(ends[-1]) + 1
+    t = np.arange(K) * dt
+    q_end = np.empty((n, len(steps), 4))
+    qdot_end = np.empty((n, len(steps), 4))
+    sat_segment = np.zeros((n, len(steps), 4), dtype=bool)
+    if record:
+        Q = np.empty((n, K, 4))
+        Qdot = np.empty((n, K, 4))
+        Sat = np.zeros((n, K, 4), dtype=bool)
+        Q[:, 0], Qdot[:, 0] = state[:, 0], 0.0
+    if tracking == "ideal":
+        _follow_ideal(state, steps, targets, dt, order, Q if record else None, Qdot if record else None)
+        for s, end in enumerate(ends):
+            q_end[:, s], qdot_end[:, s] = targets[s][:, 0], targets[s][:, 1]
+        return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
+                       ends, q_end, qdot_end, sat_segment, tracking)
+
+    # W[r] maps (start state, target state) to the re-spline's state one step later when r steps remain.
+    longest = max(steps)
+    W = monomials(dt) @ boundary_matrix(dt * np.arange(1, longest + 1), order)  # (longest, 3, 6)
+    W_start, W_goal = W[:, :, :3], W[:, :, 3:]
+    v_max = np.asarray(arm.qdot_max, dtype=float)
+    step_max = v_max * dt
+    q_min, q_max = np.asarray(arm.q_min, dtype=float), np.asarray(arm.q_max, dtype=float)
+    # Row-major (3, N * 4) states (q, qdot, qddot) so each re-spline is one small matrix product.
+    X = np.ascontiguousarray(state.transpose(1, 0, 2)).reshape(3, -1)
+    k = 0
+    for s, (count, goal) in enumerate(zip(steps, targets)):
+        G = np.ascontiguousarray(goal.transpose(1, 0, 2)).reshape(3, -1)
+        for remaining in range(count, 0, -1):
+            spline = (W_start[remaining - 1] @ X + W_goal[remaining - 1] @ G).reshape(3, n, 4)
+            q_now = X[0].reshape(n, 4)
+            q_s, v_s = spline[0], spline[1]
+            v_new = np.minimum(np.maximum(v_s, -v_max), v_max)
+            step = q_s - q_now
+            step_c = np.minimum(np.maximum(step, -step_max), step_max)
+            q_try = q_now + step_c
+            q_new = np.minimum(np.maximum(q_try, q_min), q_max)
+            at_limit = np.abs(q_new - q_try) > _ROUNDING
+            v_new[at_limit] = 0.0
+            saturated = at_limit | (np.abs(step_c - step) > _ROUNDING) | (np.abs(v_new - v_s) > _ROUNDING)
+            X = np.stack([q_new, v_new, np.where(saturated, 0.0, spline[2])]).reshape(3, -1)
+            sat_segment[:, s] |= saturated
+            k += 1
+            if record:
+                Q[:, k], Qdot[:, k], Sat[:, k] = q_new, v_new, saturated
+        q_end[:, s], qdot_end[:, s] = X[0].reshape(n, 4), X[1].reshape(n, 4)
+    return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
+                   ends, q_end, qdot_end, sat_segment, tracking)
+
+
+def _follow_ideal(state, steps, targets, dt, order, Q, Qdot):
+    """Fill Q, Qdot with the planned segments themselves (each starts exactly at the previous target)."""
+    k = 0
+    for count, goal in zip(steps, targets):
+        T = count * dt
+        M = boundary_matrix(T, order)
+        c = np.einsum("ij,njk->nik", M, np.concatenate([state, goal], axis=1))  # (N, 6, 4)
+        if Q is not None:
+            V = monomials(dt * np.arange(1, count + 1))  # (count, 3, 6)
+            out = np.einsum("mij,njk->nmik", V, c)  # (N, count, 3, 4)
+            Q[:, k + 1:k + count + 1] = out[:, :, 0]
+            Qdot[:, k + 1:k + count + 1] = out[:, :, 1]
+            # The segment ends exactly on its target (the polynomial's value there differs by rounding only).
+            Q[:, k + count], Qdot[:, k + count] = goal[:, 0], goal[:, 1]
+        state[:] = goal
+        k += count
