@@ -1,0 +1,348 @@
+"""Plots a student would put in a report: joints over time, the ball's flight, workspaces, singularity and make maps.
+
+Every function returns a matplotlib ``Figure`` and never calls ``show``; a notebook cell that ends with the
+call displays it, a script saves it with ``fig.savefig``. The figures are closed in pyplot's registry as
+soon as they are built, so a notebook shows each exactly once and a long session does not pile them up.
+Plots read results; they never recompute physics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import court
+from .._checks import as_choice, as_scalar
+from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
+from . import hoop_drawing
+
+#: Shading of the three phases of a throw, and their names.
+PHASE_NAMES = ("to the pile", "windup to release", "follow-through")
+PHASE_COLORS = ("#dbe9f6", "#fde9c9", "#e3f1dc")
+#: Colours of the make-map outcomes.
+OUTCOME_COLORS = {"made": "#2ca02c", "missed": "#d62728", "unreachable": "#7f7f7f"}
+_JOINT_LABELS = ("pan", "tilt", "d", "elbow")
+
+
+def _figure(**kwargs):
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(**kwargs)
+    plt.close(fig)  # the caller owns it: displayed once as a cell's value, never again by pyplot
+    return fig
+
+
+# -- the joints over time --------------------------------------------------------------------------
+
+
+def plot_joints(result, *, title=None):
+    """Joint positions and velocities against time: one row per joint, positions left, velocities right.
+
+    Drawn from a ``ShotResult``: the position limits ``q_min, q_max`` and the velocity limits
+    ``+-qdot_max`` (dashed), the three phases shaded (``phase_times``), the release instant
+    (``t_release``, vertical line) and the samples where the tracker clamped a joint (``saturated``,
+    red dots) - the report's section 6 figures, with the limits and the clamping made visible.
+    Units: s, and rad, m, rad/s, m/s per joint.
+    """
+    t = np.asarray(result.t, dtype=float)
+    q, qdot = np.asarray(result.q, dtype=float), np.asarray(result.qdot, dtype=float)
+    saturated = np.asarray(result.saturated, dtype=bool)
+    fig = _figure(figsize=(10, 8), layout="constrained")
+    axes = fig.subplots(4, 2, sharex=True, squeeze=False)
+    phases = np.asarray(result.phase_times, dtype=float)
+    for j in range(4):
+        unit = JOINT_UNITS[j]
+        for column, (values, low, high, what) in enumerate(
+            (
+                (q[:, j], result.q_min[j], result.q_max[j], f"{_JOINT_LABELS[j]} [{unit}]"),
+                (qdot[:, j], -result.qdot_max[j], result.qdot_max[j], f"{_JOINT_LABELS[j]} rate [{unit}/s]"),
+            )
+        ):
+            ax = axes[j, column]
+            for k in range(len(phases) - 1):
+                ax.axvspan(phases[k], phases[k + 1], color=PHASE_COLORS[k % 3], lw=0,
+                           label=PHASE_NAMES[k % 3] if j == 0 and column == 0 else None)
+            ax.plot(t, values, color="C0", lw=1.6, label="actual" if j == 0 else None)
+            for limit in (low, high):
+                ax.axhline(limit, color="0.3", ls="--", lw=0.9, label="limit" if j == 0 and limit == low else None)
+            ax.axvline(result.t_release, color="C2", lw=1.2, label="release" if j == 0 else None)
+            hit = saturated[:, j]
+            if hit.any():
+                ax.plot(t[hit], values[hit], ".", color="C3", ms=3.5, label="clamped" if j == 0 else None)
+            ax.set_ylabel(what)
+            if low == high:  # a locked joint: show a little room around the fixed value
+                ax.set_ylim(low - 0.1, high + 0.1)
+    axes[0, 0].set_title("joint positions")
+    axes[0, 1].set_title("joint velocities")
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    handles, labels = [], []
+    for ax in axes[0]:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            if l not in labels:
+                handles.append(h)
+                labels.append(l)
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), frameon=False)
+    plan = getattr(result, "plan", None)
+    strategy = f", strategy {plan.strategy!r}" if plan is not None else ""
+    fig.suptitle(title or f"Shot {result.outcome}{strategy}: {result.diagnosis}", fontsize=10, wrap=True)
+    return fig
+
+
+# -- the ball's flight -----------------------------------------------------------------------------
+
+
+def _flight_samples(flight):
+    """(positions (K, 3), events, release point, hoop) of a ShotResult's or a Flight's free flight."""
+    if hasattr(flight, "ball_position"):  # a ShotResult: the samples from the release on
+        t = np.asarray(flight.t, dtype=float)
+        after = t >= flight.t_release - 1e-12
+        states = np.asarray(flight.ball_state).astype(str)
+        after &= states != "done"
+        return np.asarray(flight.ball_position, dtype=float)[after], flight.events, flight.hoop
+    return np.asarray(flight.position, dtype=float), flight.events, None
+
+
+_EVENT_MARKERS = {"release": ("o", "C2"), "rim": ("X", "C3"), "backboard": ("s", "C1"), "made": ("*", "C2"),
+                  "floor": ("v", "0.3"), "stuck": ("P", "C4")}
+
+
+def plot_flight(flight, hoop=None, *, title=None):
+    """The ball's flight in a side view (along the throw) and a top view, with the hoop drawn to scale.
+
+    ``flight`` is a ``ShotResult`` (its samples from the release on) or a ``results.Flight``; ``hoop``
+    (a ``Hoop`` or a (3,) rim centre, m) defaults to the result's. The side view's horizontal axis is
+    the distance along the horizontal line from the release point to the rim centre. The rim tube,
+    the backboard and the floor are drawn at their real size (equal axis scales); contacts and the
+    outcome are marked where the events say they happened.
+    """
+    positions, events, own_hoop = _flight_samples(flight)
+    hoop = own_hoop if hoop is None else hoop
+    if hoop is None:
+        raise ValueError("hoop must be given (a Hoop or a (3,) rim centre) when plotting a Flight")
+    if len(positions) == 0:
+        raise ValueError("flight must contain at least one sample after the release")
+    drawing = hoop_drawing(hoop)
+    start = positions[0]
+    direction = drawing.center[:2] - start[:2]
+    norm = np.linalg.norm(direction)
+    direction = direction / norm if norm > 1e-9 else np.array([1.0, 0.0])
+
+    def along(p):
+        return (np.asarray(p, dtype=float)[..., :2] - start[:2]) @ direction
+
+    from matplotlib.patches import Circle, Rectangle
+
+    fig = _figure(figsize=(10, 4.8), layout="constrained")
+    side, top = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.6, 1]})
+    side.plot(along(positions), positions[:, 2], color="#ee6a1b", lw=1.8, label="ball centre")
+    top.plot(positions[:, 0], positions[:, 1], color="#ee6a1b", lw=1.8)
+    # The rim: its tube in cross-section at the front and the back (side), the circle (top).
+    u_rim = along(drawing.center)
+    for sign in (-1.0, 1.0):
+        side.add_patch(Circle((u_rim + sign * (drawing.rim_radius + drawing.tube_radius), drawing.center[2]),
+                              drawing.tube_radius, color="#c81414"))
+    side.plot([u_rim - drawing.rim_radius, u_rim + drawing.rim_radius], [drawing.center[2]] * 2, color="#c81414",
+              lw=0.8, ls=":", label="rim")
+    for radius in (drawing.rim_radius, drawing.rim_radius + 2 * drawing.tube_radius):
+        top.add_patch(Circle(drawing.center[:2], radius, fill=False, color="#c81414", lw=1.2))
+    # The backboard: a vertical segment in the side view, a horizontal one in the top view.
+    u_board = along(drawing.board_center)
+    half = drawing.board_height / 2
+    side.add_patch(Rectangle((u_board - 0.015, drawing.board_center[2] - half), 0.03, drawing.board_height,
+                             color="0.35", label="backboard"))
+    across = np.array([-drawing.board_normal[1], drawing.board_normal[0]]) * drawing.board_width / 2
+    ends = np.stack([drawing.board_center[:2] - across, drawing.board_center[:2] + across])
+    top.plot(ends[:, 0], ends[:, 1], color="0.35", lw=3)
+    side.axhline(drawing.floor_z, color="0.5", lw=1.5, label="floor")
+    # The ball's size at the release and the events.
+    side.add_patch(Circle((0.0, start[2]), court.BALL_RADIUS, fill=False, color="#ee6a1b", lw=0.8))
+    for event in events:
+        if event.kind not in _EVENT_MARKERS or event.kind == "pickup":
+            continue
+        marker, color = _EVENT_MARKERS[event.kind]
+        p = np.asarray(event.position, dtype=float)
+        side.plot(along(p), p[2], marker, color=color, ms=9, mec="k", mew=0.5, label=f"{event.kind} t={event.t:.2f} s")
+        top.plot(p[0], p[1], marker, color=color, ms=9, mec="k", mew=0.5)
+    side.set_aspect("equal", adjustable="datalim")
+    top.set_aspect("equal", adjustable="datalim")
+    side.set_xlabel("distance along the throw [m]")
+    side.set_ylabel("z [m]")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    side.set_title("side view")
+    top.set_title("top view")
+    side.legend(fontsize=7, loc="lower left")
+    outcome = getattr(flight, "outcome", "")
+    fig.suptitle(title or f"Ball flight: {outcome}", fontsize=10)
+    return fig
+
+
+# -- workspaces ------------------------------------------------------------------------------------
+
+
+def plot_workspace(arms=None, *, resolution=161, z_top=None):
+    """Workspace slices of one or more arms: the vertical plane y = 0 and a horizontal plane z = ``z_top``.
+
+    ``arms`` is an ``Arm`` or a sequence of them (default: the free and the locked arm). A point is
+    shaded where ``arm.reachable`` says the tip can get there within the joint limits (an exact test
+    from geometry). ``z_top`` defaults to the regulation rim height (m). The floor, the default release
+    point and the default hoop are drawn for scale.
+    """
+    if arms is None:
+        arms = (Arm(), Arm(lock_prismatic=True))
+    elif isinstance(arms, Arm):
+        arms = (arms,)
+    n = int(as_scalar(resolution, "resolution", "number of grid points per axis", positive=True))
+    z_top = court.DEFAULT_HOOP[2] if z_top is None else as_scalar(z_top, "z_top", "height in metres")
+    reach = 5.4
+    axis = np.linspace(-reach, reach, n)
+    A, B = np.meshgrid(axis, axis)
+    zeros = np.zeros_like(A)
+    slices = {"side": np.stack([A, zeros, B], -1).reshape(-1, 3), "top": np.stack([A, B, zeros + z_top], -1).reshape(-1, 3)}
+    import matplotlib.colors as mcolors
+
+    fig = _figure(figsize=(10, 5), layout="constrained")
+    side, top = fig.subplots(1, 2)
+    colors = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd")
+    for k, arm in enumerate(arms):
+        color = colors[k % len(colors)]
+        label = "locked (d = 0)" if arm.lock_prismatic else "free"
+        for ax, key in ((side, "side"), (top, "top")):
+            inside = np.asarray(arm.reachable(slices[key]), dtype=bool).reshape(A.shape)
+            cmap = mcolors.ListedColormap([(0, 0, 0, 0), mcolors.to_rgba(color, 0.35)])
+            ax.pcolormesh(A, B, inside.astype(float), cmap=cmap, vmin=0, vmax=1, shading="nearest", rasterized=True)
+            ax.contour(A, B, inside.astype(float), levels=[0.5], colors=[color], linewidths=1.2)
+        side.plot([], [], color=color, lw=6, alpha=0.5, label=f"{label} arm")
+    side.axhline(court.FLOOR_Z, color="0.4", lw=1.5, label="floor")
+    for ax, (i, j) in ((side, (0, 2)), (top, (0, 1))):
+        ax.plot(court.DEFAULT_RELEASE[i], court.DEFAULT_RELEASE[j], "o", color="#22cc44", mec="k", label="release")
+        ax.plot(court.DEFAULT_HOOP[i], court.DEFAULT_HOOP[j], "o", color="#c81414", mec="k", label="hoop")
+        ax.plot(0, 0, "+", color="k", ms=10)
+        ax.set_aspect("equal")
+    side.set_xlabel("x [m]")
+    side.set_ylabel("z [m]")
+    side.set_title("vertical slice y = 0")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.set_title(f"horizontal slice z = {z_top:.2f} m")
+    side.legend(fontsize=8, loc="lower left")
+    fig.suptitle("Where the tip can go", fontsize=11)
+    return fig
+
+
+# -- singularity maps ------------------------------------------------------------------------------
+
+MEASURES = ("manipulability", "min_singular_value")
+
+
+def plot_singularity_map(arm=None, measure="manipulability", *, d=None, resolution=181):
+    """A map of ``measure`` over (tilt, elbow) at a fixed extension d, with the singular sets overlaid.
+
+    The measure does not depend on pan. ``measure`` is "manipulability" (sqrt(det(J J^T)), Yoshikawa)
+    or "min_singular_value" (the smallest singular value of J); both are 0 exactly on a singular set.
+    Overlaid: the set where the tip is on the pan axis (r = 0: pan moves nothing), and for the locked
+    arm the stretched and folded elbow (theta_elbow = 0, +-pi: the 3 x 3 J loses rank). ``d`` (m)
+    defaults to 1 m for the free arm and 0 for the locked one.
+    """
+    arm = Arm() if arm is None else arm
+    measure = as_choice(measure, "measure", MEASURES)
+    if d is None:
+        d = 0.0 if arm.lock_prismatic else 1.0
+    d = as_scalar(d, "d", "extension in metres", nonnegative=True)
+    n = int(as_scalar(resolution, "resolution", "number of grid points per axis", positive=True))
+    tilt = np.linspace(arm.q_min[1], arm.q_max[1], n)
+    elbow = np.linspace(arm.q_min[3], arm.q_max[3], n)
+    T, E = np.meshgrid(tilt, elbow)
+    Q = np.stack([np.zeros(T.size), T.ravel(), np.full(T.size, d), E.ravel()], -1)
+    values = getattr(arm, measure)(Q).reshape(T.shape)
+    r = arm.fk(Q)[:, 0].reshape(T.shape)  # with pan = 0 the tip's horizontal reach is its x
+    fig = _figure(figsize=(7, 5.6), layout="constrained")
+    ax = fig.subplots()
+    mesh = ax.pcolormesh(T, E, values, cmap="viridis", shading="nearest", rasterized=True)
+    fig.colorbar(mesh, ax=ax, label=measure.replace("_", " "))
+    ax.contour(T, E, r, levels=[0.0], colors=["#ff3b30"], linewidths=2.0)
+    ax.plot([], [], color="#ff3b30", lw=2, label="r = 0: tip on the pan axis")
+    if arm.lock_prismatic:
+        for value in (0.0, -np.pi, np.pi):
+            ax.axhline(value, color="white", lw=2.0, ls="--")
+        ax.plot([], [], color="white", lw=2, ls="--", label="elbow 0 or +-pi: stretched / folded")
+    ax.set_xlabel("theta_tilt [rad]")
+    ax.set_ylabel("theta_elbow [rad]")
+    mode = "locked arm" if arm.lock_prismatic else f"free arm, d = {d:g} m"
+    ax.set_title(f"{measure.replace('_', ' ')} ({mode}); singular sets overlaid", fontsize=10)
+    ax.legend(fontsize=8, loc="upper right", facecolor="0.6")
+    return fig
+
+
+# -- make maps -------------------------------------------------------------------------------------
+
+
+def _map_axes(hoops):
+    """The two hoop coordinates that vary over the map (indices into x, y, z)."""
+    spread = np.ptp(hoops, axis=0)
+    varying = [i for i in range(3) if spread[i] > 1e-12]
+    if len(varying) == 2:
+        return varying
+    if len(varying) == 1:
+        return [varying[0], 2 if varying[0] != 2 else 0]
+    return [0, 2]
+
+
+def plot_make_map(make_map, *, max_reasons=6, title=None):
+    """Made / missed / unreachable over a grid of hoop positions, each reason a legend entry.
+
+    ``make_map`` has ``hoops`` (N, 3) in m, ``outcome`` (N,) and ``reason`` (N,) string arrays, as
+    ``basketbro_edu.make_map`` returns. The two coordinates that vary across the hoops are the axes.
+    Misses and unreachable hoops are split by their reason (the ``max_reasons`` most frequent ones;
+    the rest are grouped as "other"). A regular grid is drawn as cells, scattered hoops as squares.
+    """
+    import matplotlib
+    import matplotlib.colors as mcolors
+
+    hoops = np.asarray(make_map.hoops, dtype=float)
+    outcome = np.asarray(make_map.outcome).astype(str)
+    reason = np.asarray(make_map.reason).astype(str)
+    if hoops.ndim != 2 or hoops.shape[1] != 3 or len(outcome) != len(hoops) or len(reason) != len(hoops):
+        raise ValueError("make_map must have hoops (N, 3), outcome (N,) and reason (N,) of the same N")
+    # One category per (outcome, reason) group: made; the most frequent reasons of each failure; other.
+    categories, colors = ["made"], [OUTCOME_COLORS["made"]]
+    code = np.zeros(len(hoops), dtype=int)
+    for kind, cmap in (("missed", "Reds"), ("unreachable", "Greys")):
+        mask = outcome == kind
+        if not mask.any():
+            continue
+        labels, counts = np.unique(reason[mask], return_counts=True)
+        shown = list(labels[np.argsort(-counts, kind="stable")][:max_reasons])
+        shades = matplotlib.colormaps[cmap](np.linspace(0.85, 0.35, len(shown) + 1))
+        groups = [(mask & (reason == text), f"{kind}: {text or 'no reason given'}") for text in shown]
+        groups.append((mask & ~np.isin(reason, shown), f"{kind}: other"))
+        for k, (members, label) in enumerate(groups):
+            if members.any():
+                code[members] = len(categories)
+                categories.append(label)
+                colors.append(mcolors.to_hex(shades[k]))
+    i, j = _map_axes(hoops)
+    fig = _figure(figsize=(9, 5.5), layout="constrained")
+    ax = fig.subplots()
+    cmap = mcolors.ListedColormap(colors)
+    xs, ys = np.unique(hoops[:, i]), np.unique(hoops[:, j])
+    if len(xs) * len(ys) == len(hoops) and len(hoops) > 1:
+        grid = np.full((len(ys), len(xs)), -1)
+        grid[np.searchsorted(ys, hoops[:, j]), np.searchsorted(xs, hoops[:, i])] = code
+        ax.pcolormesh(xs, ys, np.ma.masked_less(grid, 0), cmap=cmap, vmin=-0.5, vmax=len(colors) - 0.5,
+                      shading="nearest")
+    else:
+        ax.scatter(hoops[:, i], hoops[:, j], c=code, cmap=cmap, vmin=-0.5, vmax=len(colors) - 0.5, marker="s", s=60)
+    for k, label in enumerate(categories):
+        ax.plot([], [], "s", color=colors[k], ms=9, label=f"{label} ({int(np.sum(code == k))})")
+    release = getattr(make_map, "release", None)
+    if release is not None and np.shape(release) == (3,):
+        release = np.asarray(release, dtype=float)
+        ax.plot(release[i], release[j], "o", color="#22cc44", mec="k", ms=9, label="release")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(f"hoop {'xyz'[i]} [m]")
+    ax.set_ylabel(f"hoop {'xyz'[j]} [m]")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+    made = float(np.mean(outcome == "made")) if len(outcome) else 0.0
+    ax.set_title(title or f"Make map: {made:.0%} of {len(outcome)} hoop positions made", fontsize=10)
+    return fig
