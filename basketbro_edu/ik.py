@@ -1,0 +1,687 @@
+"""Inverse kinematics of the Basketbro arm: Newton-Raphson, damped least squares, the closed-form family.
+
+The lesson in four parts.
+
+1. **Reachability is geometry.** In the arm's plane the upper arm (length ``a = 1 + d``) and the lower arm
+   (length 1) reach exactly the distances ``|a - 1| <= |p| <= a + 1`` from the shoulder. As ``a >= 1`` this is
+   ``d <= |p| <= d + 2``, so over ``d`` in ``[d_min, d_max]`` the arm reaches ``d_min <= |p| <= d_max + 2``:
+   a ball of radius 5 m for the free arm, 2 m with the prismatic joint locked. ``reachable`` and ``solve``
+   decide "unreachable" from this, before any iteration.
+
+2. **The closed form.** With ``rho = |p|`` the law of cosines gives the elbow,
+   ``cos(elbow) = (rho**2 - a**2 - 1) / (2 a)``, and the tilt is the direction of the target in the arm's plane
+   minus the angle the bent arm makes with its upper link, ``tilt = atan2(z, h) - atan2(sin elbow, a + cos elbow)``
+   with ``h = hypot(x, y)``. Four branches follow: elbow up / down (the sign of the elbow), and the pan flip
+   (``pan + pi`` with ``tilt -> pi - tilt`` and ``elbow -> -elbow``), which is the same physical pose reached with
+   the upper arm swung over the top. For the free arm every ``d`` in ``[max(d_min, rho - 2), min(d_max, rho)]``
+   works (``solutions`` returns the interval and the branches at any ``d``). On the pan axis (``x = y = 0``)
+   the pan angle is free; we use ``arm.home[0]``.
+
+3. **Newton-Raphson and damped least squares.** Iterate ``q <- q + J_a^+ (p - fk(q))`` over the active joints,
+   where for the free arm ``J^+ = J^T (J J^T)^-1`` (the minimum-norm step) and for the locked arm ``J_a`` is square
+   and the same expression is ``J_a^-1``. Damped least squares (``method="dls"``) uses
+   ``J^T (J J^T + lambda^2 I)^-1``, which stays finite at singular configurations. J is block diagonal in the
+   arm's own frame (pan moves the tip sideways, the other joints in the plane), so the step is evaluated as
+   ``e_side / r`` for pan and a 2 x 2 solve in the plane. One function (``_step``) takes the step for N
+   configurations at once; ``solve`` calls it with N = 1, ``solve_many`` with all N.
+   By default Newton starts at the closed-form solution nearest ``q0`` (home unless given) and only polishes it;
+   ``start="q0"`` starts at ``q0`` itself, exactly as in the course report, and restarts once from the closed
+   form if it stalls (half the iteration budget or a singular Jacobian).
+
+4. **Redundancy.** The free arm has 4 joints for 3 coordinates: a one-dimensional null space spanned by
+   ``n = (0, -cos elbow, a sin elbow, a + cos elbow) / |.|`` (``J n = 0`` for every q). A secondary task adds
+   ``N g`` with ``N = I - J^+ J`` to each step; to first order it leaves the tip still.
+
+Every returned q is inside the joint limits: revolute joints are wrapped into ``[q_min, q_min + 2 pi)`` (and
+clamped for limits narrower than a full turn), ``d`` is clamped, and for the locked arm ``d`` is exactly 0.
+
+>>> from basketbro_edu import Arm
+>>> arm = Arm()
+>>> result = solve(arm, [1.0, 2.0, 0.5])
+>>> result.reason, bool(result.error < 1e-10)
+('converged', True)
+>>> solve(arm, [6.0, 0.0, 0.0]).reason
+'unreachable'
+>>> newton = solve(arm, [1.0, 2.0, 0.5], start="q0")   # plain Newton from home, as in the report
+>>> newton.reason, newton.iterates.shape == (newton.iterations + 1, 4)
+('converged', True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import as_batch, as_choice, as_scalar, as_vector
+from .arm import LOWER_ARM, UPPER_ARM
+from .results import IKResult
+
+#: The methods ``solve`` accepts.
+METHODS = ("newton", "dls")
+#: Where Newton starts: the nearest closed-form solution (default) or q0 itself (as in the report).
+STARTS = ("closed_form", "q0")
+#: The values ``IKResult.reason`` takes.
+REASONS = ("converged", "unreachable", "singular", "max_iterations")
+#: Damping lambda of damped least squares, in m: the step is J^T (J J^T + lambda^2 I)^-1 e.
+DLS_DAMPING = 0.02
+#: Newton reports "singular" when a factor of det(J_a J_a^T) (the lever arm r of pan, or the 2 x 2 in-plane
+#: determinant's square root) falls below this, in m.
+SINGULAR_TOL = 1e-12
+#: With a secondary task, the last iterations of the budget are plain Newton so the tip settles.
+SETTLE_ITERATIONS = 3
+#: The closed-form start keeps d this far (m) from an end of its interval where the arm is straight or folded.
+END_MARGIN = 0.1
+#: For revolute limits narrower than a full turn, the closed form is searched at this many extensions d.
+D_GRID = 65
+
+_TWO_PI = 2.0 * np.pi
+_REVOLUTE = np.array([0, 1, 3])
+_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
+
+
+# -- results -----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class IKBatch:
+    """The outcome of ``solve_many`` for N targets: ``q`` (N, 4), ``converged`` (N,) bool, ``error`` (N,) in m
+    (|fk(q) - p|), ``iterations`` (N,) int, ``reason`` (N,) str, each one of ``REASONS``."""
+
+    q: np.ndarray
+    converged: np.ndarray
+    error: np.ndarray
+    iterations: np.ndarray
+    reason: np.ndarray
+
+
+_BRANCH_LABELS = ("elbow down", "elbow up", "flipped pan, elbow down", "flipped pan, elbow up")
+
+
+@dataclass(frozen=True)
+class SolutionFamily:
+    """Every joint vector that puts the tip at ``target`` (m), in closed form.
+
+    ``d_interval`` (lo, hi) in m is the set of extensions that reach the target (lo == hi == 0 when d is
+    locked). ``at(d)`` returns the discrete branches at extension d as a (K, 4) array: elbow down / up and the
+    pan flip of each, only those inside the joint limits, duplicates (elbow straight or folded) removed;
+    ``labels_at(d)`` names them. ``configurations`` and ``labels`` are ``at(default_d)`` with ``default_d``
+    the middle of ``d_interval``, the extension farthest from both the straight and the folded arm.
+    An unreachable target has ``reachable`` False, an empty family and ``d_interval`` (nan, nan).
+
+    >>> from basketbro_edu import Arm
+    >>> family = solutions(Arm(lock_prismatic=True), [1.0, 0.0, 1.0])
+    >>> family.labels
+    ('elbow down', 'elbow up', 'flipped pan, elbow down', 'flipped pan, elbow up')
+    >>> np.degrees(family.configurations[:2]).round(6) + 0.0
+    array([[  0.,   0.,   0.,  90.],
+           [  0.,  90.,   0., -90.]])
+    """
+
+    arm: object
+    target: np.ndarray
+    reachable: bool
+    d_interval: tuple
+    default_d: float
+    configurations: np.ndarray
+    labels: tuple
+
+    def _branches(self, d):
+        d = as_scalar(d, "d", "extension in metres")
+        lo, hi = self.d_interval
+        if not self.reachable:
+            return np.empty((0, 4)), ()
+        if not lo - 1e-12 <= d <= hi + 1e-12:
+            raise ValueError(f"d must lie in the interval that reaches the target, [{lo}, {hi}] m, got {d!r}")
+        branches, valid = _closed_form(self.arm, self.target[None], np.array([min(max(d, lo), hi)]))
+        keep = np.flatnonzero(valid[0])
+        return branches[0, keep], tuple(_BRANCH_LABELS[k] for k in keep)
+
+    def at(self, d):
+        """The branches at extension ``d`` (m) inside ``d_interval``: a (K, 4) array, K <= 4."""
+        return self._branches(d)[0]
+
+    def labels_at(self, d):
+        """The names of the rows of ``at(d)``, e.g. "elbow up" or "flipped pan, elbow down"."""
+        return self._branches(d)[1]
+
+
+# -- geometry: joint limits, reachability, the closed form ---------------------------------------------------
+
+
+def _full_turns(arm):
+    """True when every revolute joint's range covers a whole turn (then any angle can be wrapped inside)."""
+    return bool(np.all(arm.q_max[_REVOLUTE] - arm.q_min[_REVOLUTE] >= _TWO_PI - 1e-12))
+
+
+def _wrap(arm, Q):
+    """Bring joint vectors (N, 4) inside the limits, in place: revolute joints wrapped into
+    [q_min, q_min + 2 pi) and, for narrower ranges, clamped to the circularly nearer limit; d clamped."""
+    lo, hi = arm.q_min[_REVOLUTE], arm.q_max[_REVOLUTE]
+    angles = lo + np.mod(Q[:, _REVOLUTE] - lo, _TWO_PI)
+    beyond = angles > hi
+    if beyond.any():
+        nearer_hi = angles - hi < lo + _TWO_PI - angles
+        angles = np.where(beyond, np.where(nearer_hi, hi, lo), angles)
+    Q[:, _REVOLUTE] = angles
+    if arm.lock_prismatic:
+        Q[:, 2] = 0.0
+    else:
+        np.clip(Q[:, 2], arm.q_min[2], arm.q_max[2], out=Q[:, 2])
+    return Q
+
+
+def _d_interval(arm, rho):
+    """Extensions d (m) that reach distance rho: |a - 1| <= rho <= a + 1 with a = 1 + d, i.e. rho - 2 <= d <= rho."""
+    lo = rho - UPPER_ARM - LOWER_ARM
+    hi = rho + LOWER_ARM - UPPER_ARM
+    return np.maximum(arm.q_min[2], lo), np.minimum(arm.q_max[2], hi)
+
+
+def _closed_form(arm, P, d):
+    """The four closed-form branches for targets P (N, 3) at extensions d (N,).
+
+    Returns ``(branches (N, 4, 4), valid (N, 4))``: rows in the order of ``_BRANCH_LABELS``, wrapped into the
+    limits; ``valid`` is False for a branch outside narrow revolute limits or duplicating an earlier one.
+    """
+    x, y, z = P.T
+    h = np.hypot(x, y)
+    a = UPPER_ARM + d
+    rho2 = h * h + z * z
+    # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
+    cos_elbow = np.clip((rho2 - a * a - LOWER_ARM**2) / (2.0 * a * LOWER_ARM), -1.0, 1.0)
+    elbow = np.arccos(cos_elbow)
+    beta = np.arctan2(LOWER_ARM * np.sin(elbow), a + LOWER_ARM * cos_elbow)
+    phi = np.arctan2(z, h)
+    pan = np.where(h > 0.0, np.arctan2(y, x), arm.home[0])  # on the pan axis any pan works: use home's
+    down, up = phi - beta, phi + beta
+    n = P.shape[0]
+    B = np.empty((n, 4, 4))
+    B[:, :, 2] = d[:, None]
+    B[:, 0, 0] = B[:, 1, 0] = pan
+    B[:, 2, 0] = B[:, 3, 0] = pan + np.pi
+    B[:, 0, 1], B[:, 1, 1], B[:, 2, 1], B[:, 3, 1] = down, up, np.pi - down, np.pi - up
+    B[:, 0, 3] = B[:, 3, 3] = elbow
+    B[:, 1, 3] = B[:, 2, 3] = -elbow
+    flat = _wrap(arm, B.reshape(-1, 4))
+    B = flat.reshape(n, 4, 4)
+    if _full_turns(arm):
+        valid = np.ones((n, 4), dtype=bool)
+    else:
+        valid = np.all(np.abs(_raw_wrapped(arm, B) - B) < 1e-12, axis=-1)
+    # Elbow straight or folded: down == up (and their flips coincide).
+    same = np.all(np.abs(_angle_difference(B[:, 0], B[:, 1])) < 1e-12, axis=-1)
+    valid[:, 1] &= ~same | ~valid[:, 0]
+    valid[:, 3] &= ~same | ~valid[:, 2]
+    return B, valid
+
+
+def _raw_wrapped(arm, B):
+    """B's revolute angles wrapped into [q_min, q_min + 2 pi) without clamping (to spot clamped branches)."""
+    W = B.copy()
+    lo = arm.q_min[_REVOLUTE]
+    W[..., _REVOLUTE] = lo + np.mod(B[..., _REVOLUTE] - lo, _TWO_PI)
+    return W
+
+
+def _angle_difference(q1, q2):
+    """q1 - q2 with revolute differences taken the short way round, in (-pi, pi]."""
+    diff = q1 - q2
+    diff[..., _REVOLUTE] = np.pi - np.mod(np.pi - diff[..., _REVOLUTE], _TWO_PI)
+    return diff
+
+
+def _candidate_d(arm, lo, hi, d0):
+    """Extensions to try for the closed form, (N, G): d0 clamped into [lo, hi]; for narrow revolute limits
+    also a grid over [lo, hi]."""
+    near = np.clip(d0, lo, hi)[:, None]
+    if _full_turns(arm):
+        return near
+    grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, D_GRID)
+    return np.concatenate([near, grid], axis=1)
+
+
+def _nearest_solution(arm, P, Q0, rho):
+    """The closed-form solution nearest Q0 for each target (N, 3): ``(q (N, 4), found (N,))``.
+
+    d is Q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
+    if shorter) inside an end where the arm would be straight or folded; among the branches the nearest in
+    joint space (revolute joints the short way round) wins.
+    """
+    lo, hi = _d_interval(arm, rho)
+    margin = np.minimum(END_MARGIN, 0.25 * (hi - lo))
+    lo = np.where(lo > arm.q_min[2], lo + margin, lo)
+    hi = np.where(hi < arm.q_max[2], hi - margin, hi)
+    D = _candidate_d(arm, lo, hi, Q0[:, 2])
+    n, g = D.shape
+    branches, valid = _closed_form(arm, np.repeat(P, g, axis=0), D.reshape(-1))
+    branches = branches.reshape(n, 4 * g, 4)
+    valid = valid.reshape(n, 4 * g)
+    distance = np.sum(_angle_difference(branches, Q0[:, None, :]) ** 2, axis=-1)
+    distance[~valid] = np.inf
+    best = np.argmin(distance, axis=1)
+    return branches[np.arange(n), best], valid[np.arange(n), best]
+
+
+def _reachable_rows(arm, P):
+    """Reachability (N,) bool and the distances rho (N,) for targets P (N, 3)."""
+    rho = np.sqrt(np.einsum("ij,ij->i", P, P))
+    inside = (rho >= UPPER_ARM + arm.q_min[2] - LOWER_ARM) & (rho <= UPPER_ARM + arm.q_max[2] + LOWER_ARM)
+    if not _full_turns(arm) and inside.any():
+        found = np.zeros_like(inside)
+        found[inside] = _nearest_solution(arm, P[inside], np.tile(arm.home, (int(inside.sum()), 1)), rho[inside])[1]
+        inside = found
+    return inside, rho
+
+
+def reachable(arm, p):
+    """Exactly whether the tip can reach p (m) within the joint limits: (3,) -> bool, (N, 3) -> (N,) bool.
+
+    The test is ``d_min <= |p| <= d_max + 2`` (module docstring, part 1). For revolute limits narrower than a
+    full turn it also requires a closed-form branch inside the limits, searched on a grid of ``D_GRID``
+    extensions (exact for the locked arm, whose d is fixed).
+
+    >>> from basketbro_edu import Arm
+    >>> reachable(Arm(), [0.0, 0.0, 5.0]), reachable(Arm(lock_prismatic=True), [0.0, 0.0, 2.5])
+    (True, False)
+    >>> reachable(Arm(), [[1.0, 0.0, 0.0], [6.0, 0.0, 0.0]])
+    array([ True, False])
+    """
+    P, single = as_batch(p, "p", 3, "target position in metres")
+    inside = _reachable_rows(arm, P)[0]
+    return bool(inside[0]) if single else inside
+
+
+def solutions(arm, p):
+    """The closed-form solution family of target p (m), a ``SolutionFamily`` (module docstring, part 2).
+
+    >>> from basketbro_edu import Arm
+    >>> family = solutions(Arm(), [0.0, 3.0, 0.0])
+    >>> family.d_interval, family.default_d
+    ((1.0, 3.0), 2.0)
+    >>> family.at(3.0).round(6) + 0.0          # folded: elbow up and down coincide
+    array([[ 1.570796,  0.      ,  3.      , -3.141593],
+           [-1.570796, -3.141593,  3.      , -3.141593]])
+    >>> family.labels_at(3.0)
+    ('elbow down', 'flipped pan, elbow down')
+    """
+    target = as_vector(p, "p", 3, "target position in metres")
+    inside, rho = _reachable_rows(arm, target[None])
+    if not inside[0]:
+        empty = np.empty((0, 4))
+        return SolutionFamily(arm, target, False, (np.nan, np.nan), np.nan, empty, ())
+    lo, hi = (float(v[0]) for v in _d_interval(arm, rho))
+    family = SolutionFamily(arm, target, True, (lo, hi), 0.5 * (lo + hi), None, ())
+    configurations, labels = family._branches(family.default_d)
+    object.__setattr__(family, "configurations", configurations)
+    object.__setattr__(family, "labels", labels)
+    return family
+
+
+# -- the iteration ---------------------------------------------------------------------------------------------
+
+
+def _tip_error(Q, P):
+    """Forward kinematics in the arm's own frame and the tip error there, for Q (N, 4), P (N, 3).
+
+    Returns the pieces the step needs: sines and cosines, the reach r and height z of the tip, and the
+    error (radial, sideways, vertical) in m, with its norm.
+    """
+    pan, tilt, d, elbow = Q.T
+    a = UPPER_ARM + d
+    c_pan, s_pan = np.cos(pan), np.sin(pan)
+    c_t, s_t = np.cos(tilt), np.sin(tilt)
+    c_te, s_te = np.cos(tilt + elbow), np.sin(tilt + elbow)
+    r = a * c_t + LOWER_ARM * c_te
+    z = a * s_t + LOWER_ARM * s_te
+    x, y, pz = P.T
+    e_rad = c_pan * x + s_pan * y - r
+    e_side = c_pan * y - s_pan * x
+    e_z = pz - z
+    norm = np.sqrt(e_rad * e_rad + e_side * e_side + e_z * e_z)
+    return (a, c_t, s_t, c_te, s_te, r, z), (e_rad, e_side, e_z), norm
+
+
+def _plane_step(parts, e_rad, e_z, w_d, lam2):
+    """The in-plane part of J_a^T (J_a J_a^T + lam2 I)^-1 e for (tilt, d, elbow).
+
+    In the plane J is B = [[-z, cos t, -sin(t+e)], [r, sin t, cos(t+e)]]; ``w_d`` (0 or 1 per row) drops the d
+    column when d is locked or frozen at a limit. Returns (dtilt, dd, delbow, det) with det = det(B B^T + lam2).
+    """
+    a, c_t, s_t, c_te, s_te, r, z = parts
+    l = LOWER_ARM
+    m11 = z * z + w_d * c_t * c_t + l * l * s_te * s_te + lam2
+    m12 = -z * r + w_d * c_t * s_t - l * l * s_te * c_te
+    m22 = r * r + w_d * s_t * s_t + l * l * c_te * c_te + lam2
+    det = m11 * m22 - m12 * m12
+    safe = np.where(det > 0.0, det, 1.0)
+    y1 = (m22 * e_rad - m12 * e_z) / safe
+    y2 = (m11 * e_z - m12 * e_rad) / safe
+    return -z * y1 + r * y2, w_d * (c_t * y1 + s_t * y2), l * (-s_te * y1 + c_te * y2), det
+
+
+def _step(arm, Q, parts, error, lam2):
+    """One Newton (lam2 = 0) or damped-least-squares step for every row of Q (N, 4).
+
+    Returns ``(dq (N, 4), singular (N,))``. J is block diagonal in the arm's frame: pan alone moves the tip
+    sideways (lever arm r), the other joints move it in the plane, so J_a^+ e is e_side / r for pan and a
+    2 x 2 solve in the plane (``_plane_step``). If the step would push d past a limit, d moves to the limit
+    and the other joints solve for what is left (d frozen, like the locked arm).
+    """
+    e_rad, e_side, e_z = error
+    r = parts[5]
+    n = Q.shape[0]
+    w_d = np.zeros(n) if arm.lock_prismatic else np.ones(n)
+    dtilt, dd, delbow, det = _plane_step(parts, e_rad, e_z, w_d, lam2)
+    dq = np.empty((n, 4))
+    dq[:, 0] = r * e_side / np.where(r * r + lam2 > 0.0, r * r + lam2, 1.0)
+    dq[:, 1], dq[:, 2], dq[:, 3] = dtilt, dd, delbow
+    singular = (np.abs(r) < SINGULAR_TOL) | (det < SINGULAR_TOL**2) if lam2 == 0.0 else np.zeros(n, bool)
+    if not arm.lock_prismatic:
+        d_new = Q[:, 2] + dd
+        out = (d_new < arm.q_min[2]) | (d_new > arm.q_max[2])
+        if out.any():
+            k = np.flatnonzero(out)
+            sub = tuple(v[k] for v in parts)
+            dd_k = np.clip(d_new[k], arm.q_min[2], arm.q_max[2]) - Q[k, 2]
+            # What is left once d has moved to its limit: e - J_d dd, J_d = (cos t, sin t) in the plane.
+            rest = _plane_step(sub, e_rad[k] - sub[1] * dd_k, e_z[k] - sub[2] * dd_k, np.zeros(k.size), lam2)
+            dq[k, 1], dq[k, 2], dq[k, 3] = rest[0], dd_k, rest[2]
+            if lam2 == 0.0:
+                singular[k] |= rest[3] < SINGULAR_TOL**2
+    return dq, singular
+
+
+def _null_vectors(Q):
+    """Unit null vectors of the free arm's J for Q (N, 4): n = (0, -cos e, a sin e, a + cos e) / |.|.
+
+    From the 3 x 3 minors of J (the generalised cross product of its rows); independent of pan and tilt, and
+    never zero because a + cos e > 0 unless the arm is folded at d = 0, where n = (0, 1, 0, 0).
+    """
+    a = UPPER_ARM + Q[:, 2]
+    c_e, s_e = np.cos(Q[:, 3]), np.sin(Q[:, 3])
+    n = np.stack([np.zeros_like(a), -LOWER_ARM * c_e, a * s_e, a + LOWER_ARM * c_e], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def _secondary_step(arm, q, dq, secondary):
+    """The null-space motion N g for one configuration, shortened so d stays inside its limits."""
+    g = secondary(q.copy())
+    try:
+        g = np.asarray(g, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"secondary must return a finite (4,) joint-space gradient, got {g!r}") from None
+    if g.shape != (4,) or not np.all(np.isfinite(g)):
+        raise ValueError(f"secondary must return a finite (4,) joint-space gradient, got {g!r}")
+    n = _null_vectors(q[None])[0]
+    s = n * (n @ g)
+    d_next = q[2] + dq[2]
+    if s[2] != 0.0:
+        room = (arm.q_max[2] if s[2] > 0.0 else arm.q_min[2]) - d_next
+        s *= min(max(room / s[2], 0.0), 1.0)
+    return s
+
+
+def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=False):
+    """Newton / DLS for all rows of P (N, 3) from Q (N, 4). Returns q, error, iterations, reason, iterates.
+
+    A row stops when its error is below tol (and, with a secondary task, its null-space step too), when it
+    hits a singular Jacobian (Newton only) or at max_iter. With ``restart`` a row that is singular or has not
+    converged after half the budget jumps once to the closed-form solution nearest its start (one iteration).
+    """
+    n = P.shape[0]
+    Q = Q.copy()
+    start = Q.copy()
+    iterations = np.zeros(n, dtype=np.int64)
+    error = np.zeros(n)
+    reason = np.full(n, "max_iterations", dtype="<U14")
+    restarted = np.zeros(n, dtype=bool)
+    rows = np.arange(n)
+    path = [Q[0].copy()] if record else None
+    for k in range(max_iter + 1):
+        parts, e, norm = _tip_error(Q[rows], P[rows])
+        error[rows] = norm
+        tip_done = norm < tol
+        done = tip_done.copy()
+        dq = None
+        if k < max_iter:
+            dq, singular = _step(arm, Q[rows], parts, e, lam2)
+            if secondary is not None and k < max_iter - SETTLE_ITERATIONS:
+                s = _secondary_step(arm, Q[rows[0]], dq[0], secondary)
+                done &= np.sqrt(s @ s) < tol
+                dq[0] += s
+            singular &= ~done
+        else:
+            singular = np.zeros(rows.size, dtype=bool)
+        reason[rows[done]] = "converged"
+        stop = done.copy()
+        if k == max_iter:
+            stop[:] = True
+        elif restart:
+            jump = ~tip_done & ~restarted[rows] & (singular | (k + 1 >= max_iter // 2))
+            if jump.any():
+                j = rows[jump]
+                rho = np.sqrt(np.einsum("ij,ij->i", P[j], P[j]))
+                Q[j] = _nearest_solution(arm, P[j], start[j], rho)[0]
+                restarted[j] = True
+                dq[jump] = 0.0
+                singular = singular & ~jump
+        reason[rows[singular]] = "singular"
+        stop |= singular
+        if dq is not None:
+            move = rows[~stop]
+            Q[move] = _wrap(arm, Q[move] + dq[~stop])
+            iterations[move] += 1
+            if record and move.size:
+                path.append(Q[0].copy())
+        rows = rows[~stop]
+        if rows.size == 0:
+            break
+    return Q, error, iterations, reason, (np.array(path) if record else None)
+
+
+# -- the public solvers ---------------------------------------------------------------------------------------
+
+
+def _options(arm, method, tol, max_iter, start):
+    as_choice(method, "method", METHODS)
+    as_choice(start, "start", STARTS)
+    tol = as_scalar(tol, "tol", "tolerance in metres", positive=True)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
+    return (0.0 if method == "newton" else DLS_DAMPING**2), tol, int(max_iter)
+
+
+def _start(arm, P, q0, rho, start, reach):
+    """Start configurations (N, 4): q0 (home by default), or the closed-form solution nearest it."""
+    if q0 is None:
+        Q0 = np.tile(arm.home, (P.shape[0], 1))
+    else:
+        Q0, _ = as_batch(q0, "q0", 4, _Q_WHAT)
+        if Q0.shape[0] == 1:
+            Q0 = np.repeat(Q0, P.shape[0], axis=0)
+        elif Q0.shape[0] != P.shape[0]:
+            raise ValueError(f"q0 must be a (4,) or (N, 4) joint vector with N = {P.shape[0]}, got {Q0.shape}")
+        Q0 = _wrap(arm, Q0.copy())
+    if start == "closed_form" and reach.any():
+        seeded = Q0.copy()
+        seeded[reach] = _nearest_solution(arm, P[reach], Q0[reach], rho[reach])[0]
+        return seeded, Q0
+    return Q0, Q0
+
+
+def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form",
+          restart=True):
+    """Solve fk(q) = p for one target p (m); returns an ``IKResult`` (module docstring, parts 1 to 4).
+
+    Parameters
+    ----------
+    p: target tip position (3,) in m.
+    q0: start configuration (4,), home by default; with ``start="closed_form"`` Newton starts at the
+        closed-form solution nearest q0 (d clamped into the reaching interval, then the nearest branch).
+    method: "newton" (pseudo-inverse, inverse for the locked arm) or "dls" (damped least squares).
+    tol: tip error in m below which the solve has converged; max_iter: iteration budget (>= 1).
+    secondary: None, ``toward_home(arm)``, ``avoid_singularities(arm)`` or any callable q -> (4,) gradient;
+        projected into the null space of J. Free arm only: the locked arm has no null space (ValueError).
+        The solve then also waits for the null-space step to fall below tol (best effort within max_iter;
+        the last ``SETTLE_ITERATIONS`` are plain Newton so the tip settles).
+    start: "closed_form" (default) or "q0" (Newton from q0 itself, as in the course report).
+    restart: restart once from the closed form when Newton stalls (see ``_iterate``).
+
+    ``iterates`` has shape (iterations + 1, 4): the start and every iterate (a restart counts as one).
+
+    >>> from basketbro_edu import Arm
+    >>> arm = Arm()
+    >>> plain = solve(arm, [2.5, 0.0, 0.5])
+    >>> homeward = solve(arm, [2.5, 0.0, 0.5], secondary=toward_home(arm))
+    >>> bool(np.linalg.norm(homeward.q - arm.home) < np.linalg.norm(plain.q - arm.home)), homeward.reason
+    (True, 'converged')
+    """
+    P = as_vector(p, "p", 3, "target position in metres")[None]
+    lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
+    if secondary is not None:
+        if not callable(secondary):
+            raise ValueError(f"secondary must be None or a callable q -> (4,) gradient, got {secondary!r}")
+        if arm.lock_prismatic:
+            raise ValueError("secondary needs the free arm: with d locked, 3 joints meet 3 task coordinates and "
+                             "there is no null space to move in")
+    reach, rho = _reachable_rows(arm, P)
+    Q, Q0 = _start(arm, P, q0, rho, start, reach)
+    if not reach[0]:
+        q = Q0[0]
+        error = float(np.linalg.norm(arm.fk(q) - P[0]))
+        return IKResult(q, False, 0, error, "unreachable", q[None].copy())
+    Q, error, iterations, reason, path = _iterate(arm, P, Q, lam2=lam2, tol=tol, max_iter=max_iter,
+                                                  restart=restart, secondary=secondary, record=True)
+    return IKResult(Q[0], bool(reason[0] == "converged"), int(iterations[0]), float(error[0]), str(reason[0]), path)
+
+
+def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form",
+               restart=True):
+    """``solve`` for N targets at once, points (N, 3) in m (or (3,)); returns an ``IKBatch``.
+
+    The same step as ``solve`` on stacked arrays. q0 is None (home), (4,) for every target or (N, 4).
+    Unreachable rows keep their start, with reason "unreachable" and 0 iterations.
+
+    >>> from basketbro_edu import Arm
+    >>> batch = solve_many(Arm(), [[1.0, 2.0, 0.5], [0.0, 0.0, 6.0]])
+    >>> batch.reason.tolist(), batch.iterations.tolist()
+    (['converged', 'unreachable'], [0, 0])
+    """
+    P, _ = as_batch(points, "points", 3, "target positions in metres")
+    lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
+    reach, rho = _reachable_rows(arm, P)
+    Q, _ = _start(arm, P, q0, rho, start, reach)
+    n = P.shape[0]
+    error = np.linalg.norm(arm.fk(Q) - P, axis=-1) if n else np.zeros(0)
+    iterations = np.zeros(n, dtype=np.int64)
+    reason = np.full(n, "unreachable", dtype="<U14")
+    if reach.any():
+        k = np.flatnonzero(reach)
+        Q[k], error[k], iterations[k], reason[k], _ = _iterate(arm, P[k], Q[k], lam2=lam2, tol=tol,
+                                                               max_iter=max_iter, restart=restart)
+    return IKBatch(Q, reason == "converged", error, iterations, reason)
+
+
+# -- redundancy: the null space and secondary tasks -------------------------------------------------------------
+
+
+def null_space(arm, q):
+    """Unit vector (4,) spanning the null space of the free arm's J at q (J n = 0); None for the locked arm.
+
+    n = (0, -cos elbow, a sin elbow, a + cos elbow) / |.| with a = 1 + d: the self-motion folds the elbow
+    while d and tilt compensate, the tip and pan staying still. The sign makes the elbow component >= 0.
+    On the pan axis (r = 0) J has rank 2 and this is one of two null directions (the other is pan).
+
+    >>> from basketbro_edu import Arm
+    >>> null_space(Arm(), [0.0, 0.0, 0.0, np.pi / 2]).round(6) + 0.0
+    array([0.      , 0.      , 0.707107, 0.707107])
+    >>> null_space(Arm(lock_prismatic=True), [0.0, 0.0, 0.0, 1.0]) is None
+    True
+    """
+    Q, single = as_batch(q, "q", 4, _Q_WHAT)
+    if arm.lock_prismatic:
+        return None
+    n = _null_vectors(Q)
+    return n[0] if single else n
+
+
+def null_space_projector(arm, q):
+    """N = I - J_a^+ J_a (4, 4) (or (N, 4, 4)), the projector onto joint motions that leave the tip still.
+
+    For the free arm off the pan axis N = n n^T with n = ``null_space(arm, q)``; for the locked arm J_a is
+    invertible (away from singular sets) and N = 0: there is no null space (the d row and column are 0).
+
+    >>> from basketbro_edu import Arm
+    >>> bool(np.allclose(null_space_projector(Arm(lock_prismatic=True), [0.0, -1.0, 0.0, 1.0]), 0.0))
+    True
+    """
+    Q, single = as_batch(q, "q", 4, _Q_WHAT)
+    Ja = arm.active_jacobian(Q)
+    projector = np.zeros((Q.shape[0], 4, 4))
+    active = arm.active
+    projector[:, active[:, None], active] = np.eye(active.size) - np.linalg.pinv(Ja) @ Ja
+    return projector[0] if single else projector
+
+
+def _check_gain(gain):
+    return as_scalar(gain, "gain", "gain (dimensionless, per iteration)", positive=True)
+
+
+def toward_home(arm, gain=0.5):
+    """Secondary task: the gradient of -gain/2 |q - home|^2, i.e. q -> gain (home - q), per joint unit.
+
+    In the null space it pulls the solution toward home along the self-motion without moving the tip.
+
+    >>> from basketbro_edu import Arm
+    >>> toward_home(Arm(), gain=0.5)(np.zeros(4)).round(6) + 0.0
+    array([ 0.      , -0.523599,  0.      ,  0.523599])
+    """
+    gain = _check_gain(gain)
+    home = arm.home.copy()
+
+    def gradient(q):
+        return gain * (home - np.asarray(q, dtype=np.float64))
+
+    return gradient
+
+
+def manipulability_gradient(arm, q):
+    """Gradient (4,) of the free arm's manipulability w = sqrt(det(J J^T)) at q, analytic.
+
+    From the block structure of J: det(J J^T) = r^2 S with S = (a + cos e)^2 + a^2 sin^2 e + cos^2 e (the sum
+    of the squared 2 x 2 minors of the in-plane block, Cauchy-Binet), so w = |r| sqrt(S) with
+    dr/dtilt = -z, dr/dd = cos t, dr/delbow = -sin(t + e), dS/dd = 2 (a + cos e) + 2 a sin^2 e,
+    dS/delbow = -2 a sin e - 4 sin e cos e + 2 a^2 sin e cos e. The tests check it against finite differences.
+    """
+    pan, tilt, d, elbow = as_vector(q, "q", 4, _Q_WHAT)
+    a = UPPER_ARM + d
+    c_e, s_e = np.cos(elbow), np.sin(elbow)
+    r = a * np.cos(tilt) + np.cos(tilt + elbow)
+    z = a * np.sin(tilt) + np.sin(tilt + elbow)
+    S = (a + c_e) ** 2 + a * a * s_e * s_e + c_e * c_e
+    sqrt_S = np.sqrt(S)
+    dr = np.array([0.0, -z, np.cos(tilt), -np.sin(tilt + elbow)])
+    dS = np.array([0.0, 0.0, 2.0 * (a + c_e) + 2.0 * a * s_e * s_e,
+                   -2.0 * a * s_e - 4.0 * s_e * c_e + 2.0 * a * a * s_e * c_e])
+    return np.sign(r) * sqrt_S * dr + np.abs(r) * dS / (2.0 * sqrt_S)
+
+
+def avoid_singularities(arm, gain=0.1):
+    """Secondary task: gradient ascent of the manipulability, q -> gain * grad w(q) (``manipulability_gradient``).
+
+    In the null space it moves the solution away from singular configurations without moving the tip.
+
+    >>> from basketbro_edu import Arm
+    >>> arm = Arm()
+    >>> plain = solve(arm, [0.5, 0.0, 1.2])
+    >>> lifted = solve(arm, [0.5, 0.0, 1.2], secondary=avoid_singularities(arm))
+    >>> bool(arm.manipulability(lifted.q) > arm.manipulability(plain.q))
+    True
+    """
+    gain = _check_gain(gain)
+
+    def gradient(q):
+        return gain * manipulability_gradient(arm, q)
+
+    return gradient
