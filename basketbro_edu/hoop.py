@@ -1,0 +1,309 @@
+"""The hoop: the rim (a torus), the backboard (a rectangle), the floor and the make rules.
+
+Geometry, in the world frame (m):
+
+- The rim is a steel rod bent into a horizontal circle. Its inner edge has radius ``rim_radius`` (0.2286 m,
+  an 18 in opening) around ``center``; the rod has radius ``tube_radius`` (default 0.01 m: FIBA asks for a
+  16 to 20 mm rod). The rod's own centre line is the circle of radius ``ring_radius = rim_radius +
+  tube_radius``; the ball (radius ``BALL_RADIUS``) touches the rim when its centre is ``tube_radius +
+  BALL_RADIUS`` from that circle.
+- The backboard is a vertical rectangle, 1.83 m wide and 1.07 m high (6 ft x 3.5 ft), its bottom edge 0.15 m
+  below the rim, its face 0.151 m behind the rim's inner edge (FIBA: 151 mm), i.e. ``rim_radius + 0.151``
+  from the centre. ``facing`` is the board's unit normal, horizontal, pointing from the board toward the
+  shooter. By default the board faces the arm's base: ``facing`` points from the hoop horizontally toward the
+  shoulder's vertical axis (the world z axis), or +x when the hoop is right above or below the shoulder. It is
+  modelled as an infinitely thin plate (both faces and its edges collide); the pole is not modelled.
+- The floor is the plane ``z = floor_z`` (``court.FLOOR_Z``): touching it ends a flight as a miss.
+
+Restitution (the fraction of the normal velocity kept in a bounce; tangential velocity is kept, so no bounce
+ever adds energy) are chosen teaching values, not measurements. On a rigid floor a regulation ball keeps about
+0.8 to 0.88 (the bounce test: dropped from 1.8 m it must rise 1.2 to 1.4 m, and e = sqrt(h / H)). A
+backboard gives a little, so 0.7; the rim, a thin rod on a breakaway spring, gives more, so 0.6.
+
+Make rules (``rule``):
+
+- ``"regulation"`` (default): the ball's centre crosses the rim plane going down at a horizontal distance less
+  than ``rim_radius`` from the centre, directly or after touching the rim or the board, and it did not come up
+  through the ring from below earlier. Because contacts are resolved, a centre in the rim plane is either
+  within ``ring_radius - tube_radius - BALL_RADIUS`` (0.109 m) of the axis, the ball inside the ring, or more
+  than ``ring_radius + tube_radius + BALL_RADIUS`` (0.369 m) away: nothing in between, so a ball skimming over
+  the rim cannot count. Below the plane inside the ring, every rim contact normal points down and in, and
+  gravity points down: nothing can bring the ball back up, so the make is final at that instant.
+- ``"report"``: the report's ghost hoop: no rim, no backboard (the ball passes through them), a make when the
+  centre crosses the rim plane going down within 0.1 m of the centre.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._checks import as_batch, as_choice, as_scalar, as_vector
+from .court import BALL_RADIUS, FLOOR_Z, RIM_RADIUS
+
+#: Radius of the rim's rod, m (FIBA: a rod of 16 to 20 mm diameter; we take the thickest).
+RIM_TUBE_RADIUS = 0.01
+#: Gap between the rim's inner edge and the backboard's face, m (FIBA: 151 mm; NBA: 6 in).
+BACKBOARD_GAP = 0.151
+#: Backboard width and height, m (6 ft x 3.5 ft).
+BACKBOARD_WIDTH = 1.83
+BACKBOARD_HEIGHT = 1.07
+#: Height of the rim above the backboard's bottom edge, m (rim at 3.05 m, board bottom at 2.90 m).
+RIM_ABOVE_BOARD_BOTTOM = 0.15
+#: Restitution coefficients (normal velocity kept in a bounce): see the module docstring.
+RIM_RESTITUTION = 0.6
+BACKBOARD_RESTITUTION = 0.7
+#: The make rules, default first.
+RULES = ("regulation", "report")
+#: The report's make radius, m: the centre within 0.1 m of the hoop centre in its plane.
+REPORT_MAKE_RADIUS = 0.1
+
+
+def default_facing(centers) -> np.ndarray:
+    """The default backboard normal for hoop centres ``(N, 3)``: horizontal, toward the world z axis.
+
+    A hoop right above or below the shoulder (no horizontal offset) faces +x.
+
+    >>> default_facing([[4.5, 0.0, 1.55], [0.0, 0.0, 3.0], [0.0, -2.0, 1.0]]).tolist()
+    [[-1.0, -0.0, 0.0], [1.0, 0.0, 0.0], [-0.0, 1.0, 0.0]]
+    """
+    c = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    rho = np.hypot(c[:, 0], c[:, 1])
+    on_axis = rho == 0.0
+    safe = np.where(on_axis, 1.0, rho)
+    facing = np.stack([-c[:, 0] / safe, -c[:, 1] / safe, np.zeros(len(c))], axis=1)
+    facing[on_axis] = (1.0, 0.0, 0.0)
+    return facing
+
+
+def backboard_center(centers, facing, rim_radius=RIM_RADIUS, gap=BACKBOARD_GAP, height=BACKBOARD_HEIGHT,
+                     rim_above_bottom=RIM_ABOVE_BOARD_BOTTOM) -> np.ndarray:
+    """Centre of the backboard's face (m) for hoop centres and facings ``(N, 3)``.
+
+    ``rim_radius + gap`` behind the hoop centre (against ``facing``) and ``height / 2 - rim_above_bottom``
+    above the rim plane.
+
+    >>> backboard_center([[4.5, 0.0, 1.55]], [[-1.0, 0.0, 0.0]]).round(4).tolist()
+    [[4.8796, 0.0, 1.935]]
+    """
+    c = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    n = np.asarray(facing, dtype=np.float64).reshape(-1, 3)
+    back = np.asarray(rim_radius + gap, dtype=np.float64).reshape(-1, 1)
+    up = np.asarray(np.asarray(height) / 2 - np.asarray(rim_above_bottom), dtype=np.float64).reshape(-1)
+    out = c - back * n
+    out[:, 2] += up
+    return out
+
+
+def rim_distance(points, center, ring_radius):
+    """Distance (m) from ``points`` (..., 3) to the horizontal circle of ``ring_radius`` about ``center``.
+
+    Returns ``(distance (...,), unit normal (..., 3))``, the normal pointing from the circle's nearest point
+    to the point (on the rim's axis every circle point is nearest; the one toward +x is taken). ``center``
+    and ``ring_radius`` broadcast against ``points``.
+
+    >>> d, n = rim_distance([[0.5, 0.0, 0.1]], [0.0, 0.0, 0.0], 0.2)
+    >>> d.round(6).tolist(), n.round(6).tolist()
+    ([0.316228], [[0.948683, 0.0, 0.316228]])
+    """
+    rel = np.asarray(points, dtype=np.float64) - center
+    rho = np.hypot(rel[..., 0], rel[..., 1])
+    on_axis = rho == 0.0
+    safe = np.where(on_axis, 1.0, rho)
+    cos = np.where(on_axis, 1.0, rel[..., 0] / safe)
+    sin = np.where(on_axis, 0.0, rel[..., 1] / safe)
+    radius = np.asarray(ring_radius)
+    offset = np.stack([rel[..., 0] - radius * cos, rel[..., 1] - radius * sin, rel[..., 2]], axis=-1)
+    distance = np.linalg.norm(offset, axis=-1)
+    return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
+
+
+def board_distance(points, center, normal, width, height):
+    """Distance (m) from ``points`` (..., 3) to a vertical rectangle (a thin plate, faces and edges).
+
+    ``center`` is the rectangle's centre, ``normal`` its horizontal unit normal, ``width`` along the
+    horizontal in-plane axis ``u = z x normal``, ``height`` along z. Returns ``(distance, unit normal)``,
+    the normal pointing from the plate's nearest point to the point.
+
+    >>> d, n = board_distance([[0.3, 0.0, 0.0], [0.0, 2.0, 0.0]], [0, 0, 0], [1, 0, 0], 2.0, 1.0)
+    >>> d.tolist(), n.tolist()
+    ([0.3, 1.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    """
+    rel = np.asarray(points, dtype=np.float64) - center
+    normal = np.asarray(normal, dtype=np.float64)
+    u = np.stack([-normal[..., 1], normal[..., 0], np.zeros_like(normal[..., 0])], axis=-1)
+    across = np.sum(rel * u, axis=-1)
+    half_w, half_h = np.asarray(width) / 2, np.asarray(height) / 2
+    du = across - np.clip(across, -half_w, half_w)
+    dz = rel[..., 2] - np.clip(rel[..., 2], -half_h, half_h)
+    dn = np.sum(rel * normal, axis=-1)
+    offset = dn[..., None] * normal + du[..., None] * u
+    offset[..., 2] += dz
+    distance = np.linalg.norm(offset, axis=-1)
+    return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
+
+
+def _positive(value, name, what):
+    return as_scalar(value, name, what, positive=True)
+
+
+@dataclass(frozen=True)
+class Hoop:
+    """A rim, its backboard and the floor (see the module docstring for the geometry and the defaults).
+
+    Parameters
+    ----------
+    center: the centre of the rim circle, (3,) m, anywhere in space; the rim plane is horizontal.
+    rim_radius: inner radius of the rim, m. tube_radius: radius of the rim's rod, m.
+    facing: horizontal direction from the board toward the shooter, (3,) (its z part is dropped, it is
+        normalised); default: toward the shoulder's vertical axis (+x for a hoop on that axis).
+    backboard_gap, backboard_width, backboard_height, rim_above_board_bottom: board placement and size, m.
+    floor_z: floor height, m. rim_restitution, backboard_restitution: in [0, 1].
+    rule: "regulation" or "report".
+
+    >>> hoop = Hoop([4.5, 0.0, 1.55])
+    >>> hoop.backboard_normal.tolist(), round(hoop.ring_radius, 4)
+    ([-1.0, -0.0, 0.0], 0.2386)
+    >>> hoop.backboard_corners().round(3).tolist()[0]                      # bottom left, seen from the shooter
+    [4.88, 0.915, 1.4]
+    >>> Hoop([4.5, 0.0, 1.55], rule="nba")
+    Traceback (most recent call last):
+    ...
+    ValueError: rule must be one of 'regulation', 'report', got 'nba'
+    """
+
+    center: np.ndarray
+    rim_radius: float = RIM_RADIUS
+    tube_radius: float = RIM_TUBE_RADIUS
+    facing: np.ndarray = None
+    backboard_gap: float = BACKBOARD_GAP
+    backboard_width: float = BACKBOARD_WIDTH
+    backboard_height: float = BACKBOARD_HEIGHT
+    rim_above_board_bottom: float = RIM_ABOVE_BOARD_BOTTOM
+    floor_z: float = FLOOR_Z
+    rim_restitution: float = RIM_RESTITUTION
+    backboard_restitution: float = BACKBOARD_RESTITUTION
+    rule: str = "regulation"
+    backboard_center: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "center", as_vector(self.center, "center"))
+        set_(self, "rim_radius", _positive(self.rim_radius, "rim_radius", "rim radius in metres"))
+        set_(self, "tube_radius", _positive(self.tube_radius, "tube_radius", "rim rod radius in metres"))
+        if self.rim_radius <= BALL_RADIUS:
+            raise ValueError(f"rim_radius must exceed the ball radius {BALL_RADIUS} m, got {self.rim_radius}")
+        if self.facing is None:
+            facing = default_facing(self.center)[0]
+        else:
+            facing = as_vector(self.facing, "facing", what="horizontal direction").copy()
+            facing[2] = 0.0
+            length = np.linalg.norm(facing)
+            if length == 0.0:
+                raise ValueError(f"facing must have a horizontal component, got {self.facing!r}")
+            facing = facing / length
+        set_(self, "facing", facing)
+        for name in ("backboard_width", "backboard_height"):
+            set_(self, name, _positive(getattr(self, name), name, "size in metres"))
+        for name in ("backboard_gap", "rim_above_board_bottom"):
+            set_(self, name, as_scalar(getattr(self, name), name, "distance in metres", nonnegative=True))
+        set_(self, "floor_z", as_scalar(self.floor_z, "floor_z", "floor height in metres"))
+        for name in ("rim_restitution", "backboard_restitution"):
+            value = as_scalar(getattr(self, name), name, "restitution coefficient in [0, 1]", nonnegative=True)
+            if value > 1.0:
+                raise ValueError(f"{name} must be a restitution coefficient in [0, 1], got {value}")
+            set_(self, name, value)
+        set_(self, "rule", as_choice(self.rule, "rule", RULES))
+        board = backboard_center(self.center, self.facing, self.rim_radius, self.backboard_gap,
+                                 self.backboard_height, self.rim_above_board_bottom)[0]
+        set_(self, "backboard_center", board)
+
+    @property
+    def ring_radius(self) -> float:
+        """Radius of the rim rod's centre line, m: ``rim_radius + tube_radius``."""
+        return self.rim_radius + self.tube_radius
+
+    @property
+    def backboard_normal(self) -> np.ndarray:
+        """The board's unit normal, pointing toward the shooter (same as ``facing``)."""
+        return self.facing
+
+    @property
+    def contact_distance(self) -> float:
+        """Distance from the rod's centre line at which the ball touches the rim, m."""
+        return self.tube_radius + BALL_RADIUS
+
+    @property
+    def clean_entry_angle(self) -> float:
+        """Steepness (rad) a straight path through the centre needs to clear this rim's rod.
+
+        ``asin((BALL_RADIUS + tube_radius) / ring_radius)``: the thin-rim bound ``CLEAN_ENTRY_ANGLE`` with the
+        rod's thickness included.
+        """
+        return float(np.arcsin(self.contact_distance / self.ring_radius))
+
+    def make_radius(self, rule=None) -> float:
+        """Largest horizontal distance (m) of the centre from the hoop axis that counts as a make."""
+        rule = self.rule if rule is None else as_choice(rule, "rule", RULES)
+        return self.rim_radius if rule == "regulation" else REPORT_MAKE_RADIUS
+
+    def rim_points(self, n: int = 64, radius=None) -> np.ndarray:
+        """``(n + 1, 3)`` points around the rim (closed: last = first); ``radius`` default ``ring_radius``."""
+        angle = np.linspace(0.0, 2 * np.pi, int(n) + 1)
+        radius = self.ring_radius if radius is None else radius
+        return self.center + radius * np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], axis=1)
+
+    def backboard_corners(self) -> np.ndarray:
+        """The board's four corners ``(4, 3)``, m: bottom left, bottom right, top right, top left (shooter's view)."""
+        n = self.facing
+        right = np.array([-n[1], n[0], 0.0])  # the shooter's right: (-n) x z, looking along -n
+        half_w, half_h = self.backboard_width / 2, self.backboard_height / 2
+        up = np.array([0.0, 0.0, 1.0])
+        signs = ((-1, -1), (1, -1), (1, 1), (-1, 1))
+        return np.array([self.backboard_center + a * half_w * right + b * half_h * up for a, b in signs])
+
+    def rim_distance(self, points):
+        """Distance (m) and unit normal from the rim rod's centre line to ``points`` (..., 3)."""
+        return rim_distance(points, self.center, self.ring_radius)
+
+    def board_distance(self, points):
+        """Distance (m) and unit normal from the backboard plate to ``points`` (..., 3)."""
+        return board_distance(points, self.backboard_center, self.facing, self.backboard_width,
+                              self.backboard_height)
+
+
+def as_hoop(hoop, name: str = "hoop") -> Hoop:
+    """A Hoop as given, or ``Hoop(center)`` for a ``(3,)`` centre."""
+    if isinstance(hoop, Hoop):
+        return hoop
+    return Hoop(as_vector(hoop, name))
+
+
+def hoop_arrays(hoops, n: int) -> dict:
+    """Per-shot hoop parameters as arrays, for ``n`` shots: a Hoop, a sequence of n Hoops, or centres.
+
+    Centres ``(3,)`` or ``(n, 3)`` get the default Hoop geometry. Keys: the Hoop field names plus
+    ``backboard_center``; vectors are ``(n, 3)``, numbers ``(n,)``, ``rule`` an ``(n,)`` str array.
+    """
+    if isinstance(hoops, Hoop):
+        hoops = [hoops]
+    if isinstance(hoops, (list, tuple)) and len(hoops) and all(isinstance(h, Hoop) for h in hoops):
+        if len(hoops) not in (1, n):
+            raise ValueError(f"hoops must be one Hoop or {n} of them, got {len(hoops)}")
+        keys = ("center", "facing", "backboard_center", "rim_radius", "tube_radius", "backboard_width",
+                "backboard_height", "floor_z", "rim_restitution", "backboard_restitution", "rule")
+        arrays = {k: np.array([getattr(h, k) for h in hoops]) for k in keys}
+        return {k: np.repeat(v, n, axis=0) if len(v) == 1 else v for k, v in arrays.items()}
+    centers, _ = as_batch(hoops, "hoops", what="hoop centre in metres, or Hoop objects")
+    if len(centers) not in (1, n):
+        raise ValueError(f"hoops must hold one centre or {n} of them, got {len(centers)}")
+    centers = np.repeat(centers, n, axis=0) if len(centers) == 1 else centers
+    facing = default_facing(centers)
+    return {
+        "center": centers, "facing": facing, "backboard_center": backboard_center(centers, facing),
+        "rim_radius": np.full(n, RIM_RADIUS), "tube_radius": np.full(n, RIM_TUBE_RADIUS),
+        "backboard_width": np.full(n, BACKBOARD_WIDTH), "backboard_height": np.full(n, BACKBOARD_HEIGHT),
+        "floor_z": np.full(n, FLOOR_Z), "rim_restitution": np.full(n, RIM_RESTITUTION),
+        "backboard_restitution": np.full(n, BACKBOARD_RESTITUTION), "rule": np.full(n, "regulation"),
+    }
