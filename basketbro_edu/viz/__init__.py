@@ -15,10 +15,6 @@ port). ``save_animation(result, path)`` writes that page for a ``ShotResult``; i
 from __future__ import annotations
 
 from importlib import import_module
-from typing import NamedTuple
-
-import numpy as np
-
 # Public name -> module that defines it, loaded on first access.
 _EXPORTS = {
     "Scene": "scene",
@@ -33,7 +29,7 @@ _EXPORTS = {
     "JointSliders": "widgets",
 }
 
-__all__ = sorted(_EXPORTS) + ["HoopDrawing", "hoop_drawing"]
+__all__ = sorted(_EXPORTS) + ["as_hoop"]
 
 
 def __getattr__(name):
@@ -50,64 +46,18 @@ def __dir__():
     return __all__
 
 
-class HoopDrawing(NamedTuple):
-    """What the plots and the scene need to draw a hoop to scale (metres; unit vectors)."""
+def as_hoop(hoop):
+    """A ``basketbro_edu.hoop.Hoop`` from a Hoop (returned as is) or a (3,) rim centre in metres.
 
-    center: np.ndarray
-    rim_radius: float
-    tube_radius: float
-    board_center: np.ndarray
-    board_normal: np.ndarray  # unit, horizontal, pointing from the board toward the rim (the playing side)
-    board_width: float
-    board_height: float
-    floor_z: float
+    Plots and the scene draw the rim, the backboard and the floor from its attributes, so a bare centre
+    gets the documented regulation layout of ``Hoop``.
 
-
-def _attribute(obj, names, default):
-    for name in names:
-        value = getattr(obj, name, None)
-        if value is not None:
-            return value
-    return default
-
-
-def hoop_drawing(hoop) -> HoopDrawing:
-    """The drawable geometry of a hoop: a ``basketbro_edu.hoop.Hoop`` or a (3,) rim centre in metres.
-
-    For a bare centre the regulation layout is used: a 1.83 m x 1.07 m backboard whose face is 0.152 m
-    behind the back of the rim, on the far side of the rim as seen from the shoulder (away from the
-    shooter), its lower edge 0.15 m below the rim.
-
-    >>> drawing = hoop_drawing([4.5, 0.0, 1.55])
-    >>> drawing.board_center.round(4).tolist(), drawing.board_normal.tolist()
-    [[4.8806, 0.0, 1.9335], [-1.0, -0.0, -0.0]]
+    >>> as_hoop([4.5, 0.0, 1.55]).backboard_center.round(4).tolist()
+    [4.8796, 0.0, 1.935]
     """
-    from .. import court
     from .._checks import as_vector
+    from ..hoop import Hoop
 
-    if hasattr(hoop, "center"):
-        center = as_vector(hoop.center, "hoop.center")
-    else:
-        center = as_vector(hoop, "hoop", 3, "rim centre in metres (or a Hoop)")
-        hoop = None
-    rim_radius = float(_attribute(hoop, ("rim_radius",), court.RIM_RADIUS))
-    tube_radius = float(_attribute(hoop, ("tube_radius",), 0.01))
-    away = np.array([center[0], center[1], 0.0])
-    away = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-9 else np.array([1.0, 0.0, 0.0])
-    width = float(_attribute(hoop, ("backboard_width", "board_width"), 1.83))
-    height = float(_attribute(hoop, ("backboard_height", "board_height"), 1.07))
-    normal = _attribute(hoop, ("backboard_normal", "board_normal"), None)
-    normal = -away if normal is None else np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
-    board = _attribute(hoop, ("backboard_center", "board_center"), None)
-    if board is None:
-        board = center - normal * (rim_radius + 0.152) + np.array([0.0, 0.0, height / 2 - 0.15])
-    return HoopDrawing(
-        center=center,
-        rim_radius=rim_radius,
-        tube_radius=tube_radius,
-        board_center=np.asarray(board, dtype=np.float64),
-        board_normal=normal,
-        board_width=width,
-        board_height=height,
-        floor_z=float(_attribute(hoop, ("floor_z",), court.FLOOR_Z)),
-    )
+    if isinstance(hoop, Hoop):
+        return hoop
+    return Hoop(as_vector(hoop, "hoop", 3, "rim centre in metres (or a Hoop)"))

@@ -13,7 +13,7 @@ import numpy as np
 from .. import court
 from .._checks import as_choice, as_scalar
 from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
-from . import hoop_drawing
+from . import as_hoop
 
 #: Shading of the three phases of a throw, and their names.
 PHASE_NAMES = ("to the pile", "windup to release", "follow-through")
@@ -121,7 +121,7 @@ def plot_flight(flight, hoop=None, *, title=None):
         raise ValueError("hoop must be given (a Hoop or a (3,) rim centre) when plotting a Flight")
     if len(positions) == 0:
         raise ValueError("flight must contain at least one sample after the release")
-    drawing = hoop_drawing(hoop)
+    drawing = as_hoop(hoop)
     start = positions[0]
     direction = drawing.center[:2] - start[:2]
     norm = np.linalg.norm(direction)
@@ -146,12 +146,12 @@ def plot_flight(flight, hoop=None, *, title=None):
     for radius in (drawing.rim_radius, drawing.rim_radius + 2 * drawing.tube_radius):
         top.add_patch(Circle(drawing.center[:2], radius, fill=False, color="#c81414", lw=1.2))
     # The backboard: a vertical segment in the side view, a horizontal one in the top view.
-    u_board = along(drawing.board_center)
-    half = drawing.board_height / 2
-    side.add_patch(Rectangle((u_board - 0.015, drawing.board_center[2] - half), 0.03, drawing.board_height,
+    u_board = along(drawing.backboard_center)
+    half = drawing.backboard_height / 2
+    side.add_patch(Rectangle((u_board - 0.015, drawing.backboard_center[2] - half), 0.03, drawing.backboard_height,
                              color="0.35", label="backboard"))
-    across = np.array([-drawing.board_normal[1], drawing.board_normal[0]]) * drawing.board_width / 2
-    ends = np.stack([drawing.board_center[:2] - across, drawing.board_center[:2] + across])
+    across = np.array([-drawing.backboard_normal[1], drawing.backboard_normal[0]]) * drawing.backboard_width / 2
+    ends = np.stack([drawing.backboard_center[:2] - across, drawing.backboard_center[:2] + across])
     top.plot(ends[:, 0], ends[:, 1], color="0.35", lw=3)
     side.axhline(drawing.floor_z, color="0.5", lw=1.5, label="floor")
     # The ball's size at the release and the events.

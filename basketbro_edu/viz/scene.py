@@ -40,7 +40,7 @@ import numpy as np
 from .. import court
 from .._checks import as_choice, as_scalar, as_vector
 from ..arm import D_MAX, LOWER_ARM, UPPER_ARM, Arm
-from . import hoop_drawing
+from . import as_hoop
 
 BACKENDS = ("auto", "live", "static")
 
@@ -362,8 +362,8 @@ class Scene:
 
     >>> scene = Scene(backend="static")
     >>> scene.set_configuration([0.0, 0.5, 1.0, -0.3])
-    >>> scene.window.commands[-1]["path"]
-    '/meshcat/basketbro/arm/pan/tilt/elbow'
+    >>> [command["path"].rsplit("/", 1)[-1] for command in scene.window.commands[-6:]]
+    ['pan', 'tilt', 'elbow', 'stage1', 'stage2', 'stage3']
     >>> len(scene.html()) > 500_000
     True
     """
@@ -408,6 +408,9 @@ class Scene:
     def _build_static(self):
         g = self._g
         self.vis["/Axes"].set_property("visible", False)
+        # A neutral gym instead of the default blue sky, so the arm's blue stands out.
+        self.vis["/Background"].set_property("top_color", [0.94, 0.94, 0.95])
+        self.vis["/Background"].set_property("bottom_color", [0.72, 0.72, 0.74])
         # The viewer orbits about the world origin: shift the court so that its middle sits there, and
         # look at it from the shooter's right side, a little above the rim (position in the camera's y-up frame).
         self.vis["basketbro"].set_transform(translation(-COURT_MIDDLE))
@@ -445,7 +448,7 @@ class Scene:
         """Draw the hoop: the rim torus, a hint of the net and the backboard, to scale."""
         g = self._g
         self.hoop = hoop
-        drawing = hoop_drawing(hoop)
+        drawing = as_hoop(hoop)
         self.vis["basketbro/hoop"].delete()
         vertices, faces = _torus(drawing.rim_radius + drawing.tube_radius, drawing.tube_radius)
         self._mesh("basketbro/hoop/rim", g.TriangularMeshGeometry(vertices, faces), RIM_RED, translation(drawing.center))
@@ -457,10 +460,12 @@ class Scene:
         net = g.LineSegments(g.PointsGeometry(segments.T.astype(np.float32)), g.LineBasicMaterial(color=0xF4F4F4))
         self.vis["basketbro/hoop/net"].set_object(net)
         self.vis["basketbro/hoop/net"].set_transform(translation(drawing.center))
-        normal = drawing.board_normal
+        normal = drawing.backboard_normal
         heading = np.arctan2(normal[1], normal[0])
-        self._mesh("basketbro/hoop/backboard", g.Box([0.03, drawing.board_width, drawing.board_height]), 0xF8F8F8,
-                   translation(drawing.board_center) @ rot_z(heading), opacity=0.85)
+        # backboard_center is the face toward the shooter; the 3 cm plate lies behind it.
+        board = drawing.backboard_center - 0.015 * normal
+        self._mesh("basketbro/hoop/backboard", g.Box([0.03, drawing.backboard_width, drawing.backboard_height]),
+                   0xF8F8F8, translation(board) @ rot_z(heading), opacity=0.85)
 
     # -- moving ----------------------------------------------------------------------------------
 
@@ -493,9 +498,10 @@ class Scene:
         t = np.asarray(result.t, dtype=np.float64)
         frames = np.arange(int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1)
         times = t[0] + frames / fps
-        q = np.stack([np.interp(times, t, result.q[:, j]) for j in range(4)], axis=-1)
-        # The ball's position is sampled, not interpolated, across state changes (release, sticking).
-        index = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 1)
+        # Each frame shows the latest sample at or before its time (at 100 Hz, at most 10 ms old), so a
+        # held ball sits exactly on the tip and nothing is interpolated across the release.
+        index = np.clip(np.searchsorted(t, times + 1e-9, side="right") - 1, 0, len(t) - 1)
+        q = np.asarray(result.q, dtype=np.float64)[index]
         ball = np.asarray(result.ball_position, dtype=np.float64)[index]
         self.set_configuration(q[0])
         self.set_ball(ball[0])
@@ -506,7 +512,7 @@ class Scene:
                     frame[f"basketbro/arm/{path}"].set_transform(T)
                 frame["basketbro/ball"].set_transform(translation(ball[k]))
         self.vis.set_animation(animation, play=play, repetitions=repetitions)
-        self.frame_times = times
+        self.frame_times, self.frame_samples = times, index
         return self
 
     show_shot = animate
