@@ -194,7 +194,7 @@ def test_singularity_map_shows_the_measure_and_it_vanishes_on_the_overlaid_sets(
     if locked:  # the stretched and the folded elbow
         for elbow in (0.0, np.pi):
             q_line = np.stack([np.zeros(7), tilt_on, np.zeros(7), np.full(7, elbow)], -1)
-            assert np.allclose(getattr(arm, measure)(q_line), 0.0, atol=1e-9)
+            assert np.allclose(getattr(arm, measure)(q_line), 0.0, atol=1e-6)  # sqrt of a rounded det
     labels = ax.get_legend_handles_labels()[1]
     assert any(label.startswith("r = 0") for label in labels)
     dashed = [line for line in ax.lines if line.get_linestyle() == "--" and len(line.get_ydata())]
