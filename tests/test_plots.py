@@ -211,15 +211,16 @@ def test_make_map_plot_colours_every_hoop_by_outcome_and_reason():
     hoops = np.stack([X.ravel(), np.zeros(X.size), Z.ravel()], -1)
     outcome = np.where(X.ravel() < 5.5, "made", "missed").astype("<U12")
     outcome[Z.ravel() > 2.5] = "unreachable"
-    reason = np.where(outcome == "missed", np.where(X.ravel() > 6.5, "speed limit of tilt", "hit the rim"), "")
+    reason = np.where(outcome == "missed", np.where(X.ravel() > 6.5, "needs 1.5 times the speed limit of tilt: move closer", "hit the rim"), "")
     reason = np.where(outcome == "unreachable", "release outside the workspace", reason)
     fig = plots.plot_make_map(SimpleNamespace(hoops=hoops, outcome=outcome, reason=reason, release=court.DEFAULT_RELEASE))
     ax = fig.axes[0]
-    labels = ax.get_legend_handles_labels()[1]
+    labels = fig.legends[0].get_texts()
+    labels = [text.get_text().replace("\n    ", " ") for text in labels]
     counts = {label.rsplit(" (", 1)[0]: int(label.rsplit("(", 1)[1].rstrip(")")) for label in labels if "(" in label}
     assert counts["made"] == np.sum(outcome == "made")
     assert counts["missed: hit the rim"] == np.sum(reason == "hit the rim")
-    assert counts["missed: speed limit of tilt"] == np.sum(reason == "speed limit of tilt")
+    assert counts["missed: needs N times the speed limit of tilt"] == np.sum(reason == "needs 1.5 times the speed limit of tilt: move closer")
     assert counts["unreachable: release outside the workspace"] == np.sum(outcome == "unreachable")
     mesh = next(c for c in ax.collections if isinstance(c, QuadMesh))
     grid = np.asarray(mesh.get_array()).reshape(4, 6)

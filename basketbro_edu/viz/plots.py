@@ -8,6 +8,8 @@ Plots read results; they never recompute physics.
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from .. import court
@@ -288,6 +290,17 @@ def _map_axes(hoops):
     return [0, 2]
 
 
+def _reason_kind(reason: str) -> str:
+    """A reason without its numbers and its advice, so that shots failing the same way share a legend entry.
+
+    >>> _reason_kind("needs 1.23 times the speed limit of joint d: move the hoop closer")
+    'needs N times the speed limit of joint d'
+    """
+    import re
+
+    return re.sub(r"\d+(\.\d+)?", "N", reason).split(":")[0].strip()
+
+
 def plot_make_map(make_map, *, max_reasons=6, title=None):
     """Made / missed / unreachable over a grid of hoop positions, each reason a legend entry.
 
@@ -301,7 +314,7 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
 
     hoops = np.asarray(make_map.hoops, dtype=float)
     outcome = np.asarray(make_map.outcome).astype(str)
-    reason = np.asarray(make_map.reason).astype(str)
+    reason = np.array([_reason_kind(text) for text in np.asarray(make_map.reason).astype(str)], dtype=str)
     if hoops.ndim != 2 or hoops.shape[1] != 3 or len(outcome) != len(hoops) or len(reason) != len(hoops):
         raise ValueError("make_map must have hoops (N, 3), outcome (N,) and reason (N,) of the same N")
     # One category per (outcome, reason) group: made; the most frequent reasons of each failure; other.
@@ -322,7 +335,7 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
                 categories.append(label)
                 colors.append(mcolors.to_hex(shades[k]))
     i, j = _map_axes(hoops)
-    fig = _figure(figsize=(9, 5.5), layout="constrained")
+    fig = _figure(figsize=(8, 6), layout="constrained")
     ax = fig.subplots()
     cmap = mcolors.ListedColormap(colors)
     xs, ys = np.unique(hoops[:, i]), np.unique(hoops[:, j])
@@ -334,15 +347,16 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
     else:
         ax.scatter(hoops[:, i], hoops[:, j], c=code, cmap=cmap, vmin=-0.5, vmax=len(colors) - 0.5, marker="s", s=60)
     for k, label in enumerate(categories):
-        ax.plot([], [], "s", color=colors[k], ms=9, label=f"{label} ({int(np.sum(code == k))})")
+        text = textwrap.fill(f"{label} ({int(np.sum(code == k))})", 90, subsequent_indent="    ")
+        ax.plot([], [], "s", color=colors[k], ms=9, label=text)
     release = getattr(make_map, "release", None)
     if release is not None and np.shape(release) == (3,):
         release = np.asarray(release, dtype=float)
         ax.plot(release[i], release[j], "o", color="#22cc44", mec="k", ms=9, label="release")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel(f"hoop {'xyz'[i]} [m]")
     ax.set_ylabel(f"hoop {'xyz'[j]} [m]")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=8, loc="outside lower center", ncol=1, frameon=False)
     made = float(np.mean(outcome == "made")) if len(outcome) else 0.0
     ax.set_title(title or f"Make map: {made:.0%} of {len(outcome)} hoop positions made", fontsize=10)
     return fig
