@@ -159,13 +159,11 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
             q_now = X[0].reshape(n, 4)
             q_s, v_s = spline[0], spline[1]
             v_new = np.minimum(np.maximum(v_s, -v_max), v_max)
-            step = q_s - q_now
-            step_c = np.minimum(np.maximum(step, -step_max), step_max)
-            q_try = q_now + step_c
+            q_try = q_now + np.minimum(np.maximum(q_s - q_now, -step_max), step_max)
             q_new = np.minimum(np.maximum(q_try, q_min), q_max)
-            at_limit = np.abs(q_new - q_try) > _ROUNDING
-            v_new[at_limit] = 0.0
-            saturated = at_limit | (np.abs(step_c - step) > _ROUNDING) | (np.abs(v_new - v_s) > _ROUNDING)
+            v_new[q_new != q_try] = 0.0
+            # Without a clamp q_new equals q_s to rounding; any clamp that matters moves it (or v) further.
+            saturated = (np.abs(q_new - q_s) > _ROUNDING) | (np.abs(v_new - v_s) > _ROUNDING)
             X = np.stack([q_new, v_new, np.where(saturated, 0.0, spline[2])]).reshape(3, -1)
             sat_segment[:, s] |= saturated
             k += 1

@@ -1,0 +1,196 @@
+"""The whole throw, simulated: pickup, windup and release, flight, follow-through, home; and make maps.
+
+``simulate_shot`` runs exactly the pipeline ``planner.plan_shot`` runs (plan, track, fly) and packs every
+sample into a ``results.ShotResult``: the arm's joints and tip, the ball's state machine ("ground" at the
+pile, "held" at the tip, then the flight's "free" / "stuck" / "done"), the events and a diagnosis sentence.
+Because it is the same computation, ``simulate_shot(...).outcome == plan_shot(...).expected_outcome`` always.
+
+``make_map`` classifies many hoop positions for one release point at once: the planner, the clamped tracker
+and the flight classifier ``flight.fly_outcomes`` each run on all shots as arrays.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import court
+from ._checks import as_vector
+from .arm import JOINT_NAMES
+from .planner import (FOLLOW_THROUGH, PICKUP_SEGMENT, RELEASE_SEGMENT, THROW_TIME, check_arm, choose, entry_floor_of, execute,
+                      hoop_centres, options, outcome_reasons, plan_and_execute)
+from .results import Event, ShotResult
+
+
+def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
+    """Ball position, velocity and state for K samples (the arm's samples, extended to the flight's end)."""
+    i_pick = int(tracked.segment_ends[PICKUP_SEGMENT])
+    i_rel = int(tracked.segment_ends[RELEASE_SEGMENT])
+    position = np.tile(opts.pile, (K, 1))
+    velocity = np.zeros((K, 3))
+    state = np.full(K, "ground", dtype=object)
+    if not picked_up:
+        return position, velocity, state
+    held = slice(i_pick, i_rel + 1)
+    position[held], velocity[held], state[held] = tip[held], tip_velocity[held], "held"
+    if flight is not None:
+        j = np.minimum(np.arange(K - i_rel - 1) + 1, len(flight.t) - 1)
+        position[i_rel + 1:] = flight.position[j]
+        velocity[i_rel + 1:] = flight.velocity[j]
+        state[i_rel + 1:] = np.where(np.arange(K - i_rel - 1) + 1 < len(flight.t), flight.state[j], "done")
+    return position, velocity, state
+
+
+def _diagnosis(plan, flight, saturated, t, error, speed):
+    if plan.expected_outcome == "unreachable":
+        return f"The arm stays home: {plan.reason}."
+    joint_peak = int(np.argmax(plan.peak_speed_ratio))
+    if plan.feasible:
+        contacts = [e.kind for e in flight.events if e.kind in ("rim", "backboard")]
+        how = "a swish" if not contacts else "in off the " + " and the ".join(dict.fromkeys(contacts))
+        return (f"Made ({how}): the whole motion stays within every limit (peak joint speed "
+                f"{plan.peak_speed_ratio[joint_peak]:.0%} of the limit of {JOINT_NAMES[joint_peak]}) and the ball "
+                f"leaves with the planned velocity to {error:.1e} m/s.")
+    text = "Made, but not as planned" if plan.expected_outcome == "made" else "Missed"
+    if saturated.any():
+        k, joint = np.argwhere(saturated)[0]
+        text += (f": joint {JOINT_NAMES[joint]} hit a limit from t = {t[k]:.2f} s, so the ball left at "
+                 f"{speed:.2f} m/s instead of {np.linalg.norm(plan.v0):.2f} m/s (error {error:.2f} m/s)")
+    return f"{text}. {plan.reason[0].upper()}{plan.reason[1:]}."
+
+
+def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=None, tracking="clamped",
+                  durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic", secondary=None,
+                  throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
+    """Simulate the throw of ``plan_shot`` with the same arguments; returns a ``ShotResult``.
+
+    The samples run from t = 0 (home) to the end of the last phase, or to the end of the ball's flight if
+    that is later (the arm then rests at home). An unreachable release or pile is not an exception: the arm
+    stays home, the outcome is "unreachable" and the diagnosis says what to move.
+
+    >>> from basketbro_edu import Arm
+    >>> result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    >>> result.outcome, result.plan.expected_outcome, [e.kind for e in result.events][:2]
+    ('made', 'made', ['pickup', 'release'])
+    """
+    opts = options(pile=pile, strategy=strategy, flight_time=flight_time, tracking=tracking, durations=durations,
+                   rate=rate, spline=spline, secondary=secondary, throw_time=throw_time,
+                   follow_through=follow_through)
+    release = as_vector(release, "release")
+    arm = check_arm(arm)
+    plan, tracked, flight, hoop_object, (p_rel, v_rel) = plan_and_execute(arm, release, hoop, opts)
+    q, qdot, saturated, t = tracked.q[0], tracked.qdot[0], tracked.saturated[0], tracked.t
+    i_pick = int(tracked.segment_ends[PICKUP_SEGMENT])
+    i_rel = int(tracked.segment_ends[RELEASE_SEGMENT])
+    extra = 0 if flight is None else max(0, i_rel + len(flight.t) - len(t))
+    if extra:
+        t = np.concatenate([t, t[-1] + np.arange(1, extra + 1) / opts.rate])
+        q = np.concatenate([q, np.repeat(q[-1:], extra, axis=0)])
+        qdot = np.concatenate([qdot, np.zeros((extra, 4))])
+        saturated = np.concatenate([saturated, np.zeros((extra, 4), dtype=bool)])
+    tip = arm.fk(q)
+    tip_velocity = np.einsum("nij,nj->ni", arm.jacobian(q), qdot)
+    thrown = plan.expected_outcome != "unreachable"
+    picked_up = thrown and np.linalg.norm(tip[i_pick] - opts.pile) <= 1e-3
+    ball_position, ball_velocity, ball_state = _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity,
+                                                             len(t))
+    events = []
+    if picked_up:
+        events.append(Event("pickup", float(t[i_pick]), opts.pile.copy()))
+        events.append(Event("release", float(t[i_rel]), p_rel.copy()))
+        if flight is not None:
+            events.extend(flight.events)
+    error = float(np.linalg.norm(v_rel - plan.v0)) if thrown else 0.0
+    diagnosis = _diagnosis(plan, flight, saturated, t, error, float(np.linalg.norm(v_rel)))
+    return ShotResult(
+        t=t, q=q, qdot=qdot, tip=tip, ball_position=ball_position, ball_velocity=ball_velocity,
+        ball_state=ball_state.astype(str), saturated=saturated, events=tuple(events),
+        outcome=plan.expected_outcome, made=plan.expected_outcome == "made", diagnosis=diagnosis, plan=plan,
+        hoop=hoop_object, phase_times=tracked.t[np.r_[0, tracked.segment_ends[[PICKUP_SEGMENT, RELEASE_SEGMENT, -1]]]],
+        t_release=float(t[i_rel]), release_velocity_error=error, tracking=opts.tracking,
+        q_min=arm.q_min.copy(), q_max=arm.q_max.copy(), qdot_max=arm.qdot_max.copy(),
+    )
+
+
+# -- make maps --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MakeMap:
+    """Outcomes of throws from one release point into N hoop positions.
+
+    ``hoops`` (N, 3) centres in m; ``outcome`` (N,) "made" / "missed" / "unreachable"; ``feasible`` (N,) as
+    ``ShotPlan.feasible``; ``reason`` (N,) the planner's sentence ("" when feasible); ``release_speed`` (N,)
+    |v0| in m/s (nan when nothing is thrown); ``peak_speed_ratio`` (N,) the largest joint's
+    max |qdot| / qdot_max over the planned motion.
+    """
+
+    release: np.ndarray
+    hoops: np.ndarray
+    outcome: np.ndarray
+    feasible: np.ndarray
+    reason: np.ndarray
+    release_speed: np.ndarray
+    peak_speed_ratio: np.ndarray
+    strategy: str
+    lock_prismatic: bool
+
+
+def _progress(done, total, stream=sys.stderr, width=30):
+    filled = int(width * done / total)
+    stream.write(f"\rmake map [{'#' * filled}{'-' * (width - filled)}] {done}/{total} hoops")
+    if done == total:
+        stream.write("\n")
+    stream.flush()
+
+
+def make_map(arm, release, hoops, *, progress=False, chunk=2500, pile=None, strategy="planned", flight_time=None,
+             tracking="clamped", durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic",
+             secondary=None, throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
+    """Classify the throws from ``release`` (3,) into every hoop of ``hoops`` ((N, 3) centres or Hoops).
+
+    Same options as ``simulate_shot``; the outcome per hoop equals ``simulate_shot``'s. ``progress=True``
+    draws a text progress bar on stderr, updated every ``chunk`` hoops.
+
+    >>> from basketbro_edu import Arm
+    >>> result = make_map(Arm(), court.DEFAULT_RELEASE, [court.DEFAULT_HOOP, [30.0, 0.0, 1.55]])
+    >>> result.outcome.tolist()
+    ['made', 'missed']
+    """
+    from .flight import fly_outcomes
+
+    opts = options(pile=pile, strategy=strategy, flight_time=flight_time, tracking=tracking, durations=durations,
+                   rate=rate, spline=spline, secondary=secondary, throw_time=throw_time,
+                   follow_through=follow_through)
+    release = as_vector(release, "release")
+    arm = check_arm(arm)
+    centres, objects = hoop_centres(hoops, "hoops")
+    if isinstance(progress, (bool, np.bool_)) is False:
+        raise ValueError(f"progress must be True or False, got {progress!r}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive number of hoops, got {chunk!r}")
+    N = len(centres)
+    floor = entry_floor_of(objects)
+    outcome = np.empty(N, dtype=object)
+    feasible = np.zeros(N, dtype=bool)
+    reason = np.empty(N, dtype=object)
+    speed = np.full(N, np.nan)
+    peak = np.full(N, np.nan)
+    for start in range(0, N, chunk):
+        part = slice(start, min(start + chunk, N))
+        choice = choose(arm, release, centres[part], opts, floor)
+        tracked, position, velocity, picked_up, fly = execute(arm, opts, choice, record=False)
+        made = np.zeros(len(fly), dtype=bool)
+        if fly.any():
+            targets = [objects[part][i] for i in np.flatnonzero(fly)] if objects else centres[part][fly]
+            made[fly] = np.asarray(fly_outcomes(position[fly], velocity[fly], targets)[0], dtype=bool)
+        outcome[part], feasible[part], reason[part] = outcome_reasons(choice, tracked, picked_up, fly, made, opts)
+        thrown = choice.status != "unreachable"
+        speed[part] = np.where(thrown, np.linalg.norm(choice.v0, axis=-1), np.nan)
+        peak[part] = np.where(thrown, choice.peak_speed_ratio.max(-1), np.nan)
+        if progress:
+            _progress(part.stop, N)
+    return MakeMap(release.copy(), centres.copy(), outcome.astype(str), feasible, reason.astype(str), speed, peak,
+                   opts.strategy, arm.lock_prismatic)
