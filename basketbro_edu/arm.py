@@ -39,10 +39,11 @@ D_MAX = 3.0
 DEFAULT_Q_MIN = np.array([-np.pi, -np.pi, 0.0, -np.pi])
 DEFAULT_Q_MAX = np.array([np.pi, np.pi, D_MAX, np.pi])
 
-#: Default velocity limits (rad/s, rad/s, m/s, rad/s). A human shoulder and elbow reach a few rad/s in a
-#: throw; with these values a free-throw-like shot (about 7 m/s at release) is feasible and a very long
-#: shot (far beyond 5 m, which needs well over 10 m/s) is not: the planner's tests prove both claims.
-DEFAULT_QDOT_MAX = np.array([2.0, 2.5, 2.0, 3.5])
+#: Default velocity limits (rad/s, rad/s, m/s, rad/s): pan 4, tilt 8, d 4, elbow 12. A human shoulder and
+#: elbow reach about 10 to 20 rad/s in a throw. With these values the default free-throw-like shot (3.7 m,
+#: about 6.4 m/s at release) is feasible in both modes (peak joint speed about 0.5 of the limit free, 0.75
+#: locked) and a full-court shot (28 m, about 17 m/s) is not: tests/test_planner.py proves both claims.
+DEFAULT_QDOT_MAX = np.array([4.0, 8.0, 4.0, 12.0])
 
 #: Home: a natural rest pose, the upper arm hanging 60 degrees below the horizontal and the forearm held
 #: level in front (tip at (1.5, 0, -0.87) m). Away from every singular set, so IK from home is well posed.
@@ -160,6 +161,8 @@ class Arm:
         2.0
         """
         Ja = self.active_jacobian(q)
+        if Ja.shape[-1] == Ja.shape[-2]:  # |det J| directly: sqrt(det(J J^T)) would turn rounding into ~1e-8
+            return np.abs(np.linalg.det(Ja))
         det = np.linalg.det(Ja @ np.swapaxes(Ja, -1, -2))
         return np.sqrt(np.maximum(det, 0.0))
 
