@@ -49,6 +49,7 @@ clamped for limits narrower than a full turn), ``d`` is clamped, and for the loc
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,9 +134,15 @@ class SolutionFamily:
             return np.empty((0, 4)), ()
         if not lo - 1e-12 <= d <= hi + 1e-12:
             raise ValueError(f"d must lie in the interval that reaches the target, [{lo}, {hi}] m, got {d!r}")
-        branches, valid = _closed_form(self.arm, self.target[None], np.array([min(max(d, lo), hi)]))
-        keep = np.flatnonzero(valid[0])
-        return branches[0, keep], tuple(_BRANCH_LABELS[k] for k in keep)
+        d = min(max(d, lo), hi)
+        pan_b, tilt_b, elbow_b, valid = _branch_angles(self.arm, self.target[None], np.array([d]))
+        keep = [k for k in range(4) if valid is None or valid[0, k]]
+        # Elbow straight or folded: "up" coincides with "down" (and their flips with each other).
+        twin = np.pi - (np.pi - np.array([tilt_b[0, 0] - tilt_b[0, 1], elbow_b[0, 0] - elbow_b[0, 1]])) % _TWO_PI
+        if np.all(np.abs(twin) < 1e-12):
+            keep = [k for k in keep if k in (0, 2) or k - 1 not in keep]
+        branches = np.stack([pan_b[0, keep], tilt_b[0, keep], np.full(len(keep), d), elbow_b[0, keep]], axis=-1)
+        return branches.reshape(-1, 4), tuple(_BRANCH_LABELS[k] for k in keep)
 
     def at(self, d):
         """The branches at extension ``d`` (m) inside ``d_interval``: a (K, 4) array, K <= 4."""
@@ -149,26 +156,38 @@ class SolutionFamily:
 # -- geometry: joint limits, reachability, the closed form ---------------------------------------------------
 
 
-def _full_turns(arm):
-    """True when every revolute joint's range covers a whole turn (then any angle can be wrapped inside)."""
-    return bool(np.all(arm.q_max[_REVOLUTE] - arm.q_min[_REVOLUTE] >= _TWO_PI - 1e-12))
+class _Limits:
+    """Per-arm constants for wrapping joint vectors into the limits, built once per arm (see ``_limits``)."""
+
+    def __init__(self, arm):
+        self.q_min, self.q_max = arm.q_min, arm.q_max
+        self.full_turns = bool(np.all(arm.q_max[_REVOLUTE] - arm.q_min[_REVOLUTE] >= _TWO_PI - 1e-12))
+        # Revolute joints wrap with period 2 pi from q_min; d does not wrap (period inf) and is clamped.
+        self.origin = arm.q_min.copy()
+        self.period = np.array([_TWO_PI, _TWO_PI, np.inf, _TWO_PI])
+        self.floor = np.array([-np.inf, -np.inf, arm.q_min[2], -np.inf])
+        self.ceiling = arm.q_max.copy()
+
+
+_LIMITS = weakref.WeakKeyDictionary()
+
+
+def _limits(arm):
+    cached = _LIMITS.get(arm)
+    if cached is None or cached.q_min is not arm.q_min or cached.q_max is not arm.q_max:
+        cached = _LIMITS[arm] = _Limits(arm)
+    return cached
 
 
 def _wrap(arm, Q):
-    """Bring joint vectors (N, 4) inside the limits, in place: revolute joints wrapped into
-    [q_min, q_min + 2 pi) and, for narrower ranges, clamped to the circularly nearer limit; d clamped."""
-    lo, hi = arm.q_min[_REVOLUTE], arm.q_max[_REVOLUTE]
-    angles = lo + np.mod(Q[:, _REVOLUTE] - lo, _TWO_PI)
-    beyond = angles > hi
-    if beyond.any():
-        nearer_hi = angles - hi < lo + _TWO_PI - angles
-        angles = np.where(beyond, np.where(nearer_hi, hi, lo), angles)
-    Q[:, _REVOLUTE] = angles
-    if arm.lock_prismatic:
-        Q[:, 2] = 0.0
-    else:
-        np.clip(Q[:, 2], arm.q_min[2], arm.q_max[2], out=Q[:, 2])
-    return Q
+    """Joint vectors (N, 4) brought inside the limits: revolute joints wrapped into [q_min, q_min + 2 pi)
+    (for ranges narrower than a full turn, then clamped to the circularly nearer limit); d clamped."""
+    L = _limits(arm)
+    W = L.origin + (np.maximum(Q, L.floor) - L.origin) % L.period
+    if L.full_turns:
+        return np.minimum(W, L.ceiling)
+    nearer_ceiling = W - L.ceiling < L.origin + L.period - W
+    return np.where(W > L.ceiling, np.where(nearer_ceiling, L.ceiling, L.origin), W)
 
 
 def _d_interval(arm, rho):
@@ -178,99 +197,87 @@ def _d_interval(arm, rho):
     return np.maximum(arm.q_min[2], lo), np.minimum(arm.q_max[2], hi)
 
 
-def _closed_form(arm, P, d):
-    """The four closed-form branches for targets P (N, 3) at extensions d (N,).
+# Branch k = 0..3 (see _BRANCH_LABELS): pan + FLIP_PAN, tilt = FLIP_TILT + SIGN_PHI phi + SIGN_BETA beta,
+# elbow = SIGN_ELBOW * elbow.
+_FLIP_PAN = np.array([0.0, 0.0, np.pi, np.pi])
+_FLIP_TILT = _FLIP_PAN
+_SIGN_PHI = np.array([1.0, 1.0, -1.0, -1.0])
+_SIGN_BETA = np.array([-1.0, 1.0, 1.0, -1.0])
+_SIGN_ELBOW = np.array([1.0, -1.0, -1.0, 1.0])
 
-    Returns ``(branches (N, 4, 4), valid (N, 4))``: rows in the order of ``_BRANCH_LABELS``, wrapped into the
-    limits; ``valid`` is False for a branch outside narrow revolute limits or duplicating an earlier one.
+
+def _branch_angles(arm, P, d):
+    """The four closed-form branches for targets P (N, 3) at extensions d (N,) (module docstring, part 2).
+
+    Returns ``(pan, tilt, elbow, valid)``: three (N, 4) arrays of angles wrapped into [q_min, q_min + 2 pi),
+    one column per branch in the order of ``_BRANCH_LABELS``, and ``valid`` (N, 4), False for a branch outside
+    revolute limits narrower than a full turn.
     """
     x, y, z = P.T
     h = np.hypot(x, y)
     a = UPPER_ARM + d
-    rho2 = h * h + z * z
     # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
-    cos_elbow = np.clip((rho2 - a * a - LOWER_ARM**2) / (2.0 * a * LOWER_ARM), -1.0, 1.0)
+    cos_elbow = (h * h + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
+    cos_elbow = np.minimum(np.maximum(cos_elbow, -1.0), 1.0)
     elbow = np.arccos(cos_elbow)
     beta = np.arctan2(LOWER_ARM * np.sin(elbow), a + LOWER_ARM * cos_elbow)
     phi = np.arctan2(z, h)
     pan = np.where(h > 0.0, np.arctan2(y, x), arm.home[0])  # on the pan axis any pan works: use home's
-    down, up = phi - beta, phi + beta
-    n = P.shape[0]
-    B = np.empty((n, 4, 4))
-    B[:, :, 2] = d[:, None]
-    B[:, 0, 0] = B[:, 1, 0] = pan
-    B[:, 2, 0] = B[:, 3, 0] = pan + np.pi
-    B[:, 0, 1], B[:, 1, 1], B[:, 2, 1], B[:, 3, 1] = down, up, np.pi - down, np.pi - up
-    B[:, 0, 3] = B[:, 3, 3] = elbow
-    B[:, 1, 3] = B[:, 2, 3] = -elbow
-    flat = _wrap(arm, B.reshape(-1, 4))
-    B = flat.reshape(n, 4, 4)
-    if _full_turns(arm):
-        valid = np.ones((n, 4), dtype=bool)
-    else:
-        valid = np.all(np.abs(_raw_wrapped(arm, B) - B) < 1e-12, axis=-1)
-    # Elbow straight or folded: down == up (and their flips coincide).
-    same = np.all(np.abs(_angle_difference(B[:, 0], B[:, 1])) < 1e-12, axis=-1)
-    valid[:, 1] &= ~same | ~valid[:, 0]
-    valid[:, 3] &= ~same | ~valid[:, 2]
-    return B, valid
-
-
-def _raw_wrapped(arm, B):
-    """B's revolute angles wrapped into [q_min, q_min + 2 pi) without clamping (to spot clamped branches)."""
-    W = B.copy()
-    lo = arm.q_min[_REVOLUTE]
-    W[..., _REVOLUTE] = lo + np.mod(B[..., _REVOLUTE] - lo, _TWO_PI)
-    return W
-
-
-def _angle_difference(q1, q2):
-    """q1 - q2 with revolute differences taken the short way round, in (-pi, pi]."""
-    diff = q1 - q2
-    diff[..., _REVOLUTE] = np.pi - np.mod(np.pi - diff[..., _REVOLUTE], _TWO_PI)
-    return diff
-
-
-def _candidate_d(arm, lo, hi, d0):
-    """Extensions to try for the closed form, (N, G): d0 clamped into [lo, hi]; for narrow revolute limits
-    also a grid over [lo, hi]."""
-    near = np.clip(d0, lo, hi)[:, None]
-    if _full_turns(arm):
-        return near
-    grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, D_GRID)
-    return np.concatenate([near, grid], axis=1)
+    lo = arm.q_min
+    pan_b = lo[0] + (pan[:, None] + _FLIP_PAN - lo[0]) % _TWO_PI
+    tilt_b = lo[1] + (_FLIP_TILT + _SIGN_PHI * phi[:, None] + _SIGN_BETA * beta[:, None] - lo[1]) % _TWO_PI
+    elbow_b = lo[3] + (_SIGN_ELBOW * elbow[:, None] - lo[3]) % _TWO_PI
+    if _limits(arm).full_turns:
+        return pan_b, tilt_b, elbow_b, None
+    hi = arm.q_max + 1e-12
+    return pan_b, tilt_b, elbow_b, (pan_b <= hi[0]) & (tilt_b <= hi[1]) & (elbow_b <= hi[3])
 
 
 def _nearest_solution(arm, P, Q0, rho):
     """The closed-form solution nearest Q0 for each target (N, 3): ``(q (N, 4), found (N,))``.
 
     d is Q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
-    if shorter) inside an end where the arm would be straight or folded; among the branches the nearest in
-    joint space (revolute joints the short way round) wins.
+    if shorter) inside an end where the arm would be straight or folded; among the branches the one nearest
+    Q0 on the circle (largest sum of cos(q_i - q0_i) over pan, tilt, elbow) wins. For revolute limits
+    narrower than a full turn, ``D_GRID`` more extensions across the interval are tried too.
     """
-    lo, hi = _d_interval(arm, rho)
-    margin = np.minimum(END_MARGIN, 0.25 * (hi - lo))
-    lo = np.where(lo > arm.q_min[2], lo + margin, lo)
-    hi = np.where(hi < arm.q_max[2], hi - margin, hi)
-    D = _candidate_d(arm, lo, hi, Q0[:, 2])
-    n, g = D.shape
-    branches, valid = _closed_form(arm, np.repeat(P, g, axis=0), D.reshape(-1))
-    branches = branches.reshape(n, 4 * g, 4)
-    valid = valid.reshape(n, 4 * g)
-    distance = np.sum(_angle_difference(branches, Q0[:, None, :]) ** 2, axis=-1)
-    distance[~valid] = np.inf
-    best = np.argmin(distance, axis=1)
-    return branches[np.arange(n), best], valid[np.arange(n), best]
+    n = P.shape[0]
+    if arm.lock_prismatic:
+        candidates = [np.zeros(n)]
+    else:
+        lo, hi = _d_interval(arm, rho)
+        margin = np.minimum(END_MARGIN, 0.25 * (hi - lo))
+        lo_seed = np.where(lo > arm.q_min[2], lo + margin, lo)
+        hi_seed = np.where(hi < arm.q_max[2], hi - margin, hi)
+        candidates = [np.minimum(np.maximum(Q0[:, 2], lo_seed), hi_seed)]
+        if not _limits(arm).full_turns:
+            candidates += [lo + (hi - lo) * s for s in np.linspace(0.0, 1.0, D_GRID)]
+    rows = np.arange(n)
+    best_q, best_score = None, None
+    for d in candidates:
+        pan_b, tilt_b, elbow_b, valid = _branch_angles(arm, P, d)
+        score = np.cos(pan_b - Q0[:, :1]) + np.cos(tilt_b - Q0[:, 1:2]) + np.cos(elbow_b - Q0[:, 3:])
+        if valid is not None:
+            score[~valid] = -np.inf
+        k = score.argmax(axis=1)
+        q = np.empty((n, 4))
+        q[:, 0], q[:, 1], q[:, 2], q[:, 3] = pan_b[rows, k], tilt_b[rows, k], d, elbow_b[rows, k]
+        score = score[rows, k]
+        if best_q is None:
+            best_q, best_score = q, score
+        else:
+            better = score > best_score
+            best_q[better], best_score[better] = q[better], score[better]
+    return best_q, best_score > -np.inf
 
 
 def _reachable_rows(arm, P):
-    """Reachability (N,) bool and the distances rho (N,) for targets P (N, 3)."""
-    rho = np.sqrt(np.einsum("ij,ij->i", P, P))
+    """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
+    rho = np.sqrt((P * P).sum(axis=1))
     inside = (rho >= UPPER_ARM + arm.q_min[2] - LOWER_ARM) & (rho <= UPPER_ARM + arm.q_max[2] + LOWER_ARM)
-    if not _full_turns(arm) and inside.any():
-        found = np.zeros_like(inside)
-        found[inside] = _nearest_solution(arm, P[inside], np.tile(arm.home, (int(inside.sum()), 1)), rho[inside])[1]
-        inside = found
+    if not _limits(arm).full_turns and inside.any():
+        k = np.flatnonzero(inside)
+        inside[k] = _nearest_solution(arm, P[k], np.tile(arm.home, (k.size, 1)), rho[k])[1]
     return inside, rho
 
 
@@ -430,6 +437,12 @@ def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=
     converged after half the budget jumps once to the closed-form solution nearest its start (one iteration).
     """
     n = P.shape[0]
+    if secondary is None:
+        # Newton's first check, done once here: a closed-form start is usually already within tol.
+        norm = _tip_error(Q, P)[2]
+        if norm.max() < tol:
+            Q = Q.copy()
+            return Q, norm, np.zeros(n, dtype=np.int64), np.full(n, "converged", dtype="<U14"), Q[:1].copy()
     Q = Q.copy()
     start = Q.copy()
     iterations = np.zeros(n, dtype=np.int64)
@@ -493,21 +506,23 @@ def _options(arm, method, tol, max_iter, start):
 
 
 def _start(arm, P, q0, rho, start, reach):
-    """Start configurations (N, 4): q0 (home by default), or the closed-form solution nearest it."""
+    """Start configurations (N, 4) and q0 itself (home by default): q0, or the closed-form solution nearest it."""
     if q0 is None:
-        Q0 = np.tile(arm.home, (P.shape[0], 1))
+        Q0 = arm.home[None] if P.shape[0] == 1 else np.tile(arm.home, (P.shape[0], 1))
     else:
         Q0, _ = as_batch(q0, "q0", 4, _Q_WHAT)
         if Q0.shape[0] == 1:
             Q0 = np.repeat(Q0, P.shape[0], axis=0)
         elif Q0.shape[0] != P.shape[0]:
             raise ValueError(f"q0 must be a (4,) or (N, 4) joint vector with N = {P.shape[0]}, got {Q0.shape}")
-        Q0 = _wrap(arm, Q0.copy())
-    if start == "closed_form" and reach.any():
-        seeded = Q0.copy()
-        seeded[reach] = _nearest_solution(arm, P[reach], Q0[reach], rho[reach])[0]
-        return seeded, Q0
-    return Q0, Q0
+        Q0 = _wrap(arm, Q0)
+    if start == "q0" or not reach.any():
+        return Q0, Q0
+    if reach.all():
+        return _nearest_solution(arm, P, Q0, rho)[0], Q0
+    seeded = Q0.copy()
+    seeded[reach] = _nearest_solution(arm, P[reach], Q0[reach], rho[reach])[0]
+    return seeded, Q0
 
 
 def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form",
@@ -548,7 +563,7 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
     reach, rho = _reachable_rows(arm, P)
     Q, Q0 = _start(arm, P, q0, rho, start, reach)
     if not reach[0]:
-        q = Q0[0]
+        q = Q0[0].copy()
         error = float(np.linalg.norm(arm.fk(q) - P[0]))
         return IKResult(q, False, 0, error, "unreachable", q[None].copy())
     Q, error, iterations, reason, path = _iterate(arm, P, Q, lam2=lam2, tol=tol, max_iter=max_iter,
@@ -571,7 +586,7 @@ def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100
     P, _ = as_batch(points, "points", 3, "target positions in metres")
     lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
     reach, rho = _reachable_rows(arm, P)
-    Q, _ = _start(arm, P, q0, rho, start, reach)
+    Q = _start(arm, P, q0, rho, start, reach)[0].copy()
     n = P.shape[0]
     error = np.linalg.norm(arm.fk(Q) - P, axis=-1) if n else np.zeros(0)
     iterations = np.zeros(n, dtype=np.int64)

@@ -1,0 +1,165 @@
+"""Specification of basketbro_edu.arm: forward kinematics, the Jacobian, singularity measures, limits, input checks."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from basketbro_edu import Arm
+
+FREE, LOCKED = Arm(), Arm(lock_prismatic=True)
+ANGLE = st.floats(-np.pi, np.pi)
+Q_STRATEGY = st.tuples(ANGLE, ANGLE, st.floats(0.0, 3.0), ANGLE).map(np.array)
+
+
+def random_q(n, seed=0, locked=False):
+    rng = np.random.default_rng(seed)
+    arm = LOCKED if locked else FREE
+    return rng.uniform(arm.q_min, arm.q_max, size=(n, 4))
+
+
+def central_differences(f, q, h=1e-6):
+    """d f / d q by central differences: (3,) values of f, one column per joint."""
+    columns = []
+    for i in range(4):
+        step = np.zeros(4)
+        step[i] = h
+        columns.append((f(q + step) - f(q - step)) / (2 * h))
+    return np.stack(columns, axis=-1)
+
+
+# -- forward kinematics ----------------------------------------------------------------------------------
+
+
+def test_fk_named_configurations():
+    # Straight arm along +x; home (upper arm 60 degrees down, forearm level); pan a quarter turn, d = 1.
+    np.testing.assert_allclose(FREE.fk([0.0, 0.0, 0.0, 0.0]), [2.0, 0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(FREE.fk(FREE.home), [1.5, 0.0, -np.sqrt(3) / 2], atol=1e-15)
+    np.testing.assert_allclose(FREE.fk([np.pi / 2, 0.0, 1.0, 0.0]), [0.0, 3.0, 0.0], atol=1e-15)
+    # Tilt straight up with the elbow folded back: the tip is d above the shoulder.
+    np.testing.assert_allclose(FREE.fk([0.3, np.pi / 2, 2.0, np.pi]), [0.0, 0.0, 2.0], atol=1e-14)
+
+
+@given(Q_STRATEGY)
+def test_fk_distance_is_law_of_cosines(q):
+    # |p|^2 = a^2 + 1 + 2 a cos(elbow), a = 1 + d, whatever pan and tilt are.
+    a = 1.0 + q[2]
+    assert np.linalg.norm(FREE.fk(q)) ** 2 == pytest.approx(a * a + 1 + 2 * a * np.cos(q[3]), abs=1e-12)
+
+
+def test_fk_shapes_and_batch_agrees_with_single():
+    Q = random_q(50)
+    P = FREE.fk(Q)
+    assert FREE.fk(Q[0]).shape == (3,) and P.shape == (50, 3)
+    np.testing.assert_array_equal(P[7], FREE.fk(Q[7]))
+    assert FREE.fk(np.empty((0, 4))).shape == (0, 3)
+
+
+# -- the Jacobian ----------------------------------------------------------------------------------------
+
+
+@given(Q_STRATEGY)
+def test_jacobian_matches_central_differences(q):
+    np.testing.assert_allclose(FREE.jacobian(q), central_differences(FREE.fk, q), atol=1e-7)
+
+
+def test_jacobian_batch_matches_central_differences():
+    Q = random_q(2000, seed=1)
+    numeric = np.stack([(FREE.fk(Q + h) - FREE.fk(Q - h)) / 2e-6 for h in np.eye(4) * 1e-6], axis=-1)
+    J = FREE.jacobian(Q)
+    assert J.shape == (2000, 3, 4) and FREE.jacobian(Q[0]).shape == (3, 4)
+    np.testing.assert_allclose(J, numeric, atol=1e-7)
+
+
+def test_active_jacobian_drops_d_when_locked():
+    q = random_q(1, seed=2, locked=True)[0]
+    assert LOCKED.active_jacobian(q).shape == (3, 3) and FREE.active_jacobian(q).shape == (3, 4)
+    np.testing.assert_array_equal(LOCKED.active_jacobian(q), FREE.jacobian(q)[:, [0, 1, 3]])
+
+
+# -- singularity measures ----------------------------------------------------------------------------------
+
+
+def test_manipulability_closed_forms():
+    # det(J J^T) = r^2 ((a + cos e)^2 + a^2 sin^2 e + cos^2 e) free (Cauchy-Binet);
+    # |det J_a| = a |r| |sin e| locked.
+    Q = random_q(500, seed=3)
+    pan, tilt, d, elbow = Q.T
+    a = 1 + d
+    r = a * np.cos(tilt) + np.cos(tilt + elbow)
+    free = np.abs(r) * np.sqrt((a + np.cos(elbow)) ** 2 + a**2 * np.sin(elbow) ** 2 + np.cos(elbow) ** 2)
+    np.testing.assert_allclose(FREE.manipulability(Q), free, rtol=1e-9, atol=1e-12)
+    QL = Q.copy()
+    QL[:, 2] = 0.0
+    rl = np.cos(tilt) + np.cos(tilt + elbow)
+    np.testing.assert_allclose(LOCKED.manipulability(QL), np.abs(rl * np.sin(elbow)), rtol=1e-9, atol=1e-12)
+
+
+def test_singular_sets_free_versus_locked():
+    on_pan_axis = [0.4, np.pi / 2, 1.0, 0.0]  # arm straight up: r = 0
+    assert FREE.manipulability(on_pan_axis) < 1e-12 and LOCKED.manipulability(on_pan_axis) < 1e-12
+    # The free arm's d column keeps full rank when the elbow is straight or folded; the locked arm loses it.
+    for elbow in (0.0, np.pi):
+        assert FREE.manipulability([0.4, 0.3, 1.0, elbow]) > 0.5 and FREE.min_singular_value([0.4, 0.3, 1.0, elbow]) > 0.1
+        assert LOCKED.manipulability([0.4, 0.3, 0.0, elbow]) < 1e-12
+        assert LOCKED.min_singular_value([0.4, 0.3, 0.0, elbow]) < 1e-12
+
+
+def test_min_singular_value_is_the_smallest_eigenvalue_root():
+    Q = random_q(300, seed=4)
+    Ja = FREE.active_jacobian(Q)
+    smallest = np.linalg.eigvalsh(Ja @ np.swapaxes(Ja, -1, -2))[:, 0]
+    np.testing.assert_allclose(FREE.min_singular_value(Q) ** 2, smallest, atol=1e-10)
+    assert FREE.manipulability(Q).shape == (300,) and np.ndim(FREE.manipulability(Q[0])) == 0
+
+
+# -- limits --------------------------------------------------------------------------------------------------
+
+
+def test_limits_and_home():
+    np.testing.assert_array_equal(FREE.q_min, [-np.pi, -np.pi, 0.0, -np.pi])
+    np.testing.assert_array_equal(FREE.q_max, [np.pi, np.pi, 3.0, np.pi])
+    assert LOCKED.q_min[2] == LOCKED.q_max[2] == 0.0 and LOCKED.home[2] == 0.0
+    assert FREE.within_limits(FREE.home) and LOCKED.within_limits(LOCKED.home)
+    assert FREE.qdot_max.shape == (4,) and np.all(FREE.qdot_max > 0)
+    with pytest.raises(ValueError):
+        FREE.q_min[0] = 0.0  # limits are read-only
+
+
+def test_within_limits_single_batch_and_tolerance():
+    assert FREE.within_limits([0.0, 0.0, 3.0, np.pi]) is True
+    assert FREE.within_limits([0.0, 0.0, 3.0 + 1e-9, 0.0]) is False
+    assert FREE.within_limits([0.0, 0.0, 3.0 + 1e-9, 0.0], tol=1e-6) is True
+    assert not LOCKED.within_limits([0.0, 0.0, 0.1, 0.0])
+    np.testing.assert_array_equal(FREE.within_limits([[0, 0, 0, 0], [4, 0, 0, 0]]), [True, False])
+
+
+# -- bad input -----------------------------------------------------------------------------------------------
+
+
+BAD_Q = [[0.0, 0.0, 0.0], [np.nan, 0, 0, 0], [0, np.inf, 0, 0], "0000", None, [[0, 0, 0]], np.zeros((2, 2, 4))]
+
+
+@pytest.mark.parametrize("bad", BAD_Q, ids=["short", "nan", "inf", "string", "none", "n-by-3", "3-d"])
+@pytest.mark.parametrize("method", ["fk", "jacobian", "manipulability", "min_singular_value", "within_limits"])
+def test_bad_joint_vectors_are_rejected_by_name(method, bad):
+    with pytest.raises(ValueError, match=r"^q must be"):
+        getattr(FREE, method)(bad)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(lock_prismatic="yes"), "lock_prismatic"),
+        (dict(q_min=[0, 0, 0]), "q_min"),
+        (dict(q_max=[np.nan, 0, 0, 0]), "q_max"),
+        (dict(q_min=[1, 0, 0, 0], q_max=[0, 1, 1, 1]), "q_min"),
+        (dict(q_min=[-1, -1, -0.5, -1]), r"q_min\[2\]"),
+        (dict(qdot_max=[1, 1, 0, 1]), "qdot_max"),
+        (dict(home=[0, 0, 5.0, 0]), "home"),
+    ],
+)
+def test_bad_arm_parameters_are_rejected_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=rf"^{name}"):
+        Arm(**kwargs)
