@@ -546,7 +546,8 @@ class Scene:
             inline = "google.colab" in sys.modules
         if inline:
             srcdoc = self.html().replace("&", "&amp;").replace('"', "&quot;")
-            return HTML(f'<iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+            return HTML(f'<div><iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; border: none">'
+                        "</iframe></div>")
         path = Path("_output/basketbro_scene.html" if path is None else path)
         self.save(path)
         return IFrame(path.as_posix(), width="100%", height=height)

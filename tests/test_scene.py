@@ -1,0 +1,238 @@
+"""The meshcat scene: the scene graph reproduces fk, the animation replays the result, the backends behave."""
+
+import base64
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+import umsgpack
+from hypothesis import given
+from hypothesis import strategies as st
+
+from basketbro_edu import court
+from basketbro_edu.arm import D_MAX, Arm
+from basketbro_edu.viz import save_animation, scene
+from basketbro_edu.viz.scene import Scene, StaticWindow
+from test_plots import synthetic_result
+
+
+@pytest.fixture(scope="module")
+def static_scene():
+    return Scene(backend="static")
+
+
+def _matrix(command):
+    """A lowered set_transform command back to its 4 x 4 matrix (meshcat sends it column-major)."""
+    return np.array(command["matrix"], dtype=float).reshape(4, 4).T
+
+
+def _latest_transforms(window):
+    latest = {}
+    for command in window.commands:
+        if command["type"] == "set_transform":
+            latest[command["path"]] = _matrix(command)
+    return latest
+
+
+def _world(latest, path):
+    """Compose the transforms of every node from /meshcat down to ``path``."""
+    parts = path.strip("/").split("/")
+    T = np.eye(4)
+    for k in range(1, len(parts) + 1):
+        T = T @ latest.get("/" + "/".join(parts[:k]), np.eye(4))
+    return T
+
+
+joint_vectors = st.tuples(
+    st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi), st.floats(0.0, D_MAX), st.floats(-np.pi, np.pi)
+).map(np.array)
+
+
+@given(q=joint_vectors)
+def test_the_scene_graph_puts_the_magnet_where_fk_puts_the_tip(static_scene, q):
+    static_scene.set_configuration(q)
+    latest = _latest_transforms(static_scene.window)
+    magnet = _world(latest, "/meshcat/basketbro/arm/pan/tilt/elbow/magnet")
+    np.testing.assert_allclose(magnet[:3, 3] + scene.COURT_MIDDLE, Arm().fk(q), atol=1e-12)
+
+
+@given(d=st.floats(0.0, D_MAX))
+def test_the_telescoping_stages_cover_the_upper_arm_without_gaps(d):
+    transforms = scene.joint_transforms([0.0, 0.0, d, 0.0])
+    spans = [(0.0, 1.0)] + [(T[0, 3], T[0, 3] + 1.0) for key, T in transforms.items() if "stage" in key]
+    spans.sort()
+    for (_, end), (start, _) in zip(spans, spans[1:]):
+        assert start <= end + 1e-12  # each stage starts inside the previous one
+    assert max(end for _, end in spans) == pytest.approx(1.0 + d)  # the last one reaches the elbow
+    assert transforms["pan/tilt/elbow"][0, 3] == pytest.approx(1.0 + d)
+
+
+def test_every_transform_sent_is_float64(static_scene):
+    static_scene.set_configuration([0.1, 0.2, 0.3, 0.4])
+    static_scene.animate(synthetic_result(), fps=10)
+    for command in static_scene.window.commands:
+        if command["type"] == "set_transform":
+            assert all(type(x) is np.float64 for x in command["matrix"])
+
+
+def test_the_scene_has_every_part_with_its_colour(static_scene):
+    objects = {c["path"].replace("/meshcat/basketbro/", ""): c for c in static_scene.window.commands
+               if c["type"] == "set_object"}
+    expected = ["floor", "base", "arm/pan/turret", "arm/pan/tilt/shoulder", "arm/pan/tilt/sleeve",
+                "arm/pan/tilt/stage1/rod", "arm/pan/tilt/stage2/rod", "arm/pan/tilt/stage3/rod",
+                "arm/pan/tilt/elbow/joint", "arm/pan/tilt/elbow/forearm", "ball", "release", "pile/ball0",
+                "hoop/rim", "hoop/net", "hoop/backboard"]
+    for name in expected:
+        assert name in objects, name
+
+    def color(name):
+        return objects[name]["object"]["materials"][0]["color"]
+
+    assert color("release") == scene.RELEASE_GREEN
+    assert color("ball") == scene.BALL_ORANGE
+    assert color("arm/pan/tilt/sleeve") == color("arm/pan/tilt/elbow/forearm") == scene.ARM_BLUE
+    assert color("arm/pan/tilt/stage1/rod") == scene.ROD_BLACK
+    assert objects["hoop/net"]["object"]["object"]["type"] == "LineSegments"
+
+
+def test_the_rim_torus_has_the_hoop_dimensions():
+    vertices, _ = scene._torus(0.2386, 0.01)
+    radial = np.hypot(vertices[:, 0], vertices[:, 1])
+    assert radial.min() == pytest.approx(0.2286) and radial.max() == pytest.approx(0.2486)
+    assert np.abs(vertices[:, 2]).max() == pytest.approx(0.01, rel=1e-2)
+
+
+def test_the_static_window_keeps_the_tree_like_the_meshcat_server():
+    vis_scene = Scene(backend="static")
+    window = vis_scene.window
+    count = len(list(window._walk(window.tree)))
+    vis_scene.set_hoop([3.0, 1.0, 1.0])  # re-drawing the hoop replaces its nodes, it does not add to them
+    assert len(list(window._walk(window.tree))) == count
+    vis_scene.vis["basketbro/hoop"].delete()
+    assert "hoop" not in window.tree["meshcat"]["basketbro"]
+    with pytest.raises(ValueError, match="command"):
+        window.send(type("Bogus", (), {"lower": lambda self: {"type": "bogus", "path": ""}})())
+
+
+def test_the_page_replays_the_recorded_commands():
+    vis_scene = Scene(backend="static")
+    vis_scene.set_configuration([0.3, 0.2, 1.0, 0.1])
+    page = vis_scene.html()
+    blobs = re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', page)
+    decoded = [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+    elbow = [c for c in decoded if c["type"] == "set_transform" and c["path"].endswith("tilt/elbow")]
+    assert len(elbow) == 1  # only the latest transform of a node is kept
+    np.testing.assert_allclose(_matrix(elbow[0]), scene.joint_transforms([0.3, 0.2, 1.0, 0.1])["pan/tilt/elbow"])
+    assert "new MeshCat.Viewer" in page
+
+
+def test_the_animation_replays_the_result_at_its_real_time_base():
+    result = synthetic_result()
+    vis_scene = Scene(backend="static").animate(result, fps=25)
+    command = vis_scene.window.commands[-1]
+    assert command["type"] == "set_animation" and command["options"]["play"]
+    clips = {a["path"].replace("/meshcat/basketbro/", ""): a["clip"] for a in command["animations"]}
+    assert clips["ball"]["fps"] == 25
+    track = {t["name"]: t for t in clips["ball"]["tracks"]}[".position"]
+    frames = np.array([key["time"] for key in track["keys"]])
+    positions = np.array([key["value"] for key in track["keys"]])
+    np.testing.assert_array_equal(frames, np.arange(len(frames)))
+    assert frames[-1] / 25 == pytest.approx(result.t[-1] - result.t[0], abs=1 / 25)
+    # Each frame shows the latest sample at or before t0 + k / fps.
+    index = np.searchsorted(result.t, result.t[0] + frames / 25 + 1e-9, side="right") - 1
+    np.testing.assert_allclose(positions, result.ball_position[index], atol=1e-12)
+    # While held, the ball is at the tip: rebuild the tip from the arm's animated joint tracks.
+    held = result.ball_state[index] == "held"
+    assert held.any() and (result.ball_state[index] == "free").any()
+    pan = {t["name"]: t for t in clips["arm/pan"]["tracks"]}[".quaternion"]
+    angles = np.array([2 * np.arctan2(k["value"][2], k["value"][3]) for k in pan["keys"]])  # about z: (0, 0, s, c)
+    np.testing.assert_allclose(np.unwrap(angles)[held], np.unwrap(result.q[index, 0])[held], atol=1e-9)
+    np.testing.assert_allclose(positions[held], Arm().fk(result.q[index[held]]), atol=1e-12)
+
+
+def test_save_animation_writes_a_self_contained_page(tmp_path):
+    path = save_animation(synthetic_result(), tmp_path / "sub" / "shot.html")
+    page = path.read_text(encoding="utf-8")
+    assert path.exists() and 500_000 < len(page) < 3_000_000
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", page, flags=re.IGNORECASE)
+    assert "<link" not in page and not re.search(r"<script[^>]+src", page)
+    assert page.count("data:application/octet-binary;base64,") > 20
+
+
+def test_the_backend_choice():
+    assert scene.choose_backend("auto") == "static"  # the test suite sets BASKETBRO_UNDER_TEST=1
+    assert scene.choose_backend("live") == "live"
+    with pytest.raises(ValueError, match="backend"):
+        scene.choose_backend("server")
+
+
+def test_the_backend_choice_outside_the_tests(monkeypatch):
+    monkeypatch.delenv("BASKETBRO_UNDER_TEST")
+    for name in ("JUPYTERHUB_SERVICE_PREFIX", "JUPYTERHUB_API_TOKEN", "BINDER_SERVICE_HOST", "KAGGLE_KERNEL_RUN_TYPE",
+                 "BASKETBRO_VIEWER"):
+        monkeypatch.delenv(name, raising=False)
+    assert scene.choose_backend() == "live"
+    monkeypatch.setenv("JUPYTERHUB_SERVICE_PREFIX", "/user/student/")
+    assert scene.choose_backend() == "static"  # the browser cannot reach the kernel's localhost
+    monkeypatch.setenv("BASKETBRO_VIEWER", "live")
+    assert scene.choose_backend() == "live"
+
+
+def test_the_static_scene_displays_by_reference_to_a_written_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    shown = Scene(backend="static").show(height=300)
+    assert (tmp_path / "_output" / "basketbro_scene.html").stat().st_size > 500_000
+    assert 'src="_output/basketbro_scene.html"' in shown._repr_html_()
+    assert len(shown._repr_html_()) < 1000  # the notebook keeps a reference, not the page
+    inline = Scene(backend="static").show(inline=True)
+    assert "srcdoc=" in inline.data and len(inline.data) > 500_000
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/status") as status:
+            return "\nState:\tZ" not in status.read()
+    except FileNotFoundError:
+        return False
+
+
+def test_the_live_server_listens_on_localhost_and_close_ends_it():
+    live = Scene(backend="live")
+    try:
+        proc = live.window.server_proc
+        assert proc.poll() is None
+        assert live.vis.url().startswith("http://127.0.0.1:")
+        live.set_configuration([0.1, 0.2, 0.3, 0.4])  # commands reach the server and are acknowledged
+    finally:
+        live.close()
+    assert proc.poll() is not None
+
+
+def test_the_live_server_does_not_outlive_a_killed_parent():
+    child = textwrap.dedent("""
+        import time
+        from basketbro_edu.viz.scene import Scene
+        live = Scene(backend="live")
+        print(live.window.server_proc.pid, flush=True)
+        time.sleep(60)
+    """)
+    parent = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True,
+                              env={**os.environ, "BASKETBRO_UNDER_TEST": "0"})
+    try:
+        server_pid = int(parent.stdout.readline())
+        assert _alive(server_pid)
+        parent.send_signal(signal.SIGKILL)  # what nbval does to a kernel: no atexit runs
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 5
+        while _alive(server_pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _alive(server_pid)
+    finally:
+        parent.kill()
+        parent.wait()
