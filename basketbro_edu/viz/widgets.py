@@ -141,7 +141,7 @@ class ShotLab:
         home = base.home.copy()
         if self.lock.value:
             home[2] = 0.0
-        return Arm(lock_prismatic=bool(self.lock.value), q_min=base.q_min, q_max=base.q_max,
+        return Arm(lock_prismatic=bool(self.lock.value), q_min=base.q_min.copy(), q_max=base.q_max.copy(),
                    qdot_max=base.qdot_max * float(self.speed_scale.value), home=home)
 
     def options(self) -> dict:
