@@ -1,0 +1,94 @@
+"""The clamped tracker: limits never exceeded, equal to the ideal path when nothing binds, saturation recorded."""
+
+import numpy as np
+import pytest
+
+from basketbro_edu.arm import Arm
+from basketbro_edu.tracking import track
+
+
+def _random_segments(arm, rng, n):
+    """Three segments to random in-limit targets with random (often too fast) target velocities."""
+    span = arm.q_max - arm.q_min
+    segments = []
+    for steps in (120, 150, 90):
+        q = arm.q_min + rng.uniform(0, 1, (n, 4)) * span
+        v = rng.normal(0, 6, (n, 4))
+        v[:, ~np.isin(np.arange(4), arm.active)] = 0.0
+        segments.append((steps, q, v))
+    segments.append((100, np.tile(arm.home, (n, 1)), np.zeros((n, 4))))
+    return segments
+
+
+@pytest.mark.parametrize("lock", [False, True])
+@pytest.mark.parametrize("order", [3, 5])
+def test_no_sample_of_a_clamped_execution_exceeds_a_limit(lock, order):
+    arm = Arm(lock_prismatic=lock)
+    run = track(arm, arm.home, _random_segments(arm, np.random.default_rng(4), 1000), order=order)
+    assert run.q.shape == (1000, 461, 4)
+    assert np.all(np.abs(run.qdot) <= arm.qdot_max)
+    assert np.all((run.q >= arm.q_min) & (run.q <= arm.q_max))
+    assert np.all(np.abs(np.diff(run.q, axis=1)) <= arm.qdot_max / 100 * (1 + 1e-12))
+    assert run.saturated.any()  # these targets are far too fast: the clamps must have worked
+    np.testing.assert_array_equal(run.saturated_in_segment.any(axis=1), run.saturated.any(axis=1))
+
+
+@pytest.mark.parametrize("lock", [False, True])
+@pytest.mark.parametrize("order", [3, 5])
+def test_when_no_limit_binds_clamped_equals_ideal(lock, order):
+    roomy = Arm(lock_prismatic=lock, qdot_max=[1e3] * 4, q_min=[-50, -50, 0, -50], q_max=[50, 50, 50, 50])
+    segments = _random_segments(Arm(lock_prismatic=lock), np.random.default_rng(5), 1000)
+    for _, q, v in segments[:-1]:  # keep the extension d well clear of its hard stop at 0
+        q[:, 2] = np.where(lock, 0.0, 1.5 + 0.5 * q[:, 2])
+        v[:, 2] *= 0.1
+    clamped = track(roomy, roomy.home, segments, order=order)
+    ideal = track(roomy, roomy.home, segments, order=order, tracking="ideal")
+    assert not clamped.saturated.any()
+    np.testing.assert_allclose(clamped.q, ideal.q, atol=1e-9)
+    np.testing.assert_allclose(clamped.qdot, ideal.qdot, atol=1e-9)
+    for s, (_, q_target, qdot_target) in enumerate(segments):  # every segment arrives on its target state
+        np.testing.assert_allclose(clamped.q_end[:, s], q_target, atol=1e-9)
+        np.testing.assert_allclose(clamped.qdot_end[:, s], qdot_target, atol=1e-9)
+
+
+def test_a_too_fast_target_saturates_and_arrives_with_the_wrong_velocity():
+    arm = Arm()
+    target = arm.home + [0.5, 0.5, 0.5, 0.5]
+    wanted = np.array([0.0, 2 * arm.qdot_max[1], 0.0, 0.0])
+    run = track(arm, arm.home, [(300, target, wanted)])
+    assert run.saturated[0, :, 1].any() and not run.saturated[0, :, 0].any()
+    assert run.qdot_end[0, 0, 1] == pytest.approx(arm.qdot_max[1])
+    free = [0, 2, 3]  # the joints that were not clamped arrive exactly on their target
+    np.testing.assert_allclose(run.q_end[0, 0, free], target[free], atol=1e-9)
+    np.testing.assert_allclose(run.qdot_end[0, 0, free], wanted[free], atol=1e-9)
+
+
+def test_record_false_keeps_only_the_segment_ends_and_agrees():
+    arm = Arm()
+    segments = _random_segments(arm, np.random.default_rng(6), 50)
+    full, light = track(arm, arm.home, segments), track(arm, arm.home, segments, record=False)
+    assert light.q is None and light.saturated is None
+    np.testing.assert_array_equal(full.q_end, light.q_end)
+    np.testing.assert_array_equal(full.q[:, full.segment_ends], full.q_end)
+    np.testing.assert_array_equal(full.saturated_in_segment, light.saturated_in_segment)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(tracking="exact"), "tracking"),
+        (dict(order=4), "order"),
+        (dict(rate=0.0), "rate"),
+        (dict(segments=[(0, np.zeros(4), np.zeros(4))]), "steps"),
+        (dict(segments=[(10, np.zeros(3), np.zeros(4))]), "q_target"),
+        (dict(segments=[(10, np.zeros((2, 4)), np.zeros((3, 4)))]), "rows"),
+        (dict(segments=[]), "segments"),
+    ],
+)
+def test_bad_arguments_are_rejected_by_name(kwargs, name):
+    arm = Arm()
+    arguments = dict(segments=[(10, arm.home, np.zeros(4))])
+    arguments.update(kwargs)
+    segments = arguments.pop("segments")
+    with pytest.raises(ValueError, match=name):
+        track(arm, arm.home, segments, **arguments)
