@@ -73,6 +73,9 @@ SINGULAR_TOL = 1e-12
 SETTLE_ITERATIONS = 3
 #: The closed-form start keeps d this far (m) from an end of its interval where the arm is straight or folded.
 END_MARGIN = 0.1
+#: Branches closer than this (rad) are one solution: at the straight or folded arm the elbow from arccos is
+#: only good to about sqrt(machine epsilon) (the tip to 1e-15 m), so "up" and "down" differ by ~1e-8 rad there.
+DUPLICATE_TOL = 1e-7
 #: For revolute limits narrower than a full turn, the closed form is searched at this many extensions d.
 D_GRID = 65
 
@@ -139,7 +142,7 @@ class SolutionFamily:
         keep = [k for k in range(4) if valid is None or valid[0, k]]
         # Elbow straight or folded: "up" coincides with "down" (and their flips with each other).
         twin = np.pi - (np.pi - np.array([tilt_b[0, 0] - tilt_b[0, 1], elbow_b[0, 0] - elbow_b[0, 1]])) % _TWO_PI
-        if np.all(np.abs(twin) < 1e-12):
+        if np.all(np.abs(twin) < DUPLICATE_TOL):
             keep = [k for k in keep if k in (0, 2) or k - 1 not in keep]
         branches = np.stack([pan_b[0, keep], tilt_b[0, keep], np.full(len(keep), d), elbow_b[0, keep]], axis=-1)
         return branches.reshape(-1, 4), tuple(_BRANCH_LABELS[k] for k in keep)

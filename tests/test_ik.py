@@ -1,0 +1,379 @@
+"""Specification of basketbro_edu.ik: reachability, the closed-form family, Newton / DLS, redundancy."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from basketbro_edu import Arm, IKResult, ik
+
+FREE, LOCKED = Arm(), Arm(lock_prismatic=True)
+ANGLE = st.floats(-np.pi, np.pi)
+Q_STRATEGY = st.tuples(ANGLE, ANGLE, st.floats(0.0, 3.0), ANGLE).map(np.array)
+TOL = 1e-10
+
+
+def random_q(arm, n, seed):
+    return np.random.default_rng(seed).uniform(arm.q_min, arm.q_max, size=(n, 4))
+
+
+def random_points(n, r_lo, r_hi, seed):
+    rng = np.random.default_rng(seed)
+    directions = rng.normal(size=(n, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    return directions * rng.uniform(r_lo, r_hi, size=(n, 1))
+
+
+def assert_solved(arm, P, batch):
+    assert np.all(batch.converged) and np.all(batch.reason == "converged")
+    np.testing.assert_array_less(np.linalg.norm(arm.fk(batch.q) - P, axis=1), TOL)  # recomputed, not trusted
+    np.testing.assert_allclose(batch.error, np.linalg.norm(arm.fk(batch.q) - P, axis=1), atol=1e-14)
+    assert np.all(arm.within_limits(batch.q))
+    if arm.lock_prismatic:
+        assert np.all(batch.q[:, 2] == 0.0)
+
+
+# -- the round trip FK -> IK -> FK ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("arm", [FREE, LOCKED], ids=["free", "locked"])
+@pytest.mark.parametrize("method", ["newton", "dls"])
+def test_round_trip_on_thousands_of_configurations(arm, method):
+    Q = random_q(arm, 5000, seed=11)
+    if arm.lock_prismatic:
+        Q[:, 2] = 0.0
+    P = arm.fk(Q)
+    assert_solved(arm, P, ik.solve_many(arm, P, method=method))
+
+
+@pytest.mark.parametrize("arm", [FREE, LOCKED], ids=["free", "locked"])
+@pytest.mark.parametrize("method", ["newton", "dls"])
+def test_round_trip_newton_from_home_as_in_the_report(arm, method):
+    # Plain iteration from home, restarting from the closed form only when it stalls.
+    Q = random_q(arm, 2000, seed=12)
+    Q[:, 2] *= not arm.lock_prismatic
+    P = arm.fk(Q)
+    batch = ik.solve_many(arm, P, method=method, start="q0")
+    assert_solved(arm, P, batch)
+    assert np.median(batch.iterations) > 2  # it really iterated
+
+
+@given(Q_STRATEGY, st.booleans(), st.sampled_from(["closed_form", "q0"]))
+def test_solve_round_trip_property(q, locked, start):
+    arm = LOCKED if locked else FREE
+    q = q.copy()
+    if locked:
+        q[2] = 0.0
+    p = arm.fk(q)
+    result = ik.solve(arm, p, start=start)
+    assert isinstance(result, IKResult)
+    assert result.reason == "converged" and result.converged
+    assert np.linalg.norm(arm.fk(result.q) - p) < TOL and result.error < TOL
+    assert arm.within_limits(result.q) and (not locked or result.q[2] == 0.0)
+    assert result.iterates.shape == (result.iterations + 1, 4)
+    np.testing.assert_array_equal(result.iterates[-1], result.q)
+
+
+def test_single_and_batch_agree():
+    Q = random_q(FREE, 50, seed=13)
+    P = FREE.fk(Q)
+    batch = ik.solve_many(FREE, P, start="q0")
+    for i in range(0, 50, 7):
+        single = ik.solve(FREE, P[i], start="q0")
+        np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
+        assert single.iterations == batch.iterations[i]
+
+
+def test_arm_methods_delegate():
+    p = [1.0, -0.5, 0.7]
+    assert FREE.ik(p).reason == "converged" and np.allclose(FREE.ik(p).q, ik.solve(FREE, p).q)
+    assert FREE.ik_many([p, p]).q.shape == (2, 4)
+    assert FREE.reachable(p) and FREE.ik_solutions(p).reachable
+
+
+def test_iterates_record_the_path_from_home():
+    result = ik.solve(FREE, [0.5, 1.5, 1.0], start="q0")
+    assert result.iterations > 2 and result.iterates.shape == (result.iterations + 1, 4)
+    np.testing.assert_array_equal(result.iterates[0], FREE.home)
+    errors = np.linalg.norm(FREE.fk(result.iterates) - [0.5, 1.5, 1.0], axis=1)
+    assert errors[-1] < TOL <= errors[-2]  # stops at the first iterate within tolerance
+
+
+def test_q0_picks_the_nearby_branch():
+    p = [1.0, 0.0, 1.0]
+    family = ik.solutions(LOCKED, p)
+    for branch in family.configurations:
+        np.testing.assert_allclose(ik.solve(LOCKED, p, q0=branch + 0.05).q, branch, atol=1e-9)
+
+
+# -- reasons other than "converged" ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("arm, radius", [(FREE, 5.0), (LOCKED, 2.0)], ids=["free", "locked"])
+def test_unreachable_targets_are_refused_before_iterating(arm, radius):
+    P = random_points(500, radius * (1 + 1e-12), 3 * radius, seed=14)
+    batch = ik.solve_many(arm, P)
+    assert np.all(batch.reason == "unreachable") and not batch.converged.any()
+    assert np.all(batch.iterations == 0) and np.all(batch.error > 0)
+    assert not arm.reachable(P).any()
+    single = ik.solve(arm, P[0], start="q0")
+    assert (single.reason, single.iterations, single.converged) == ("unreachable", 0, False)
+    assert single.iterates.shape == (1, 4) and arm.within_limits(single.q)
+
+
+def test_reachability_is_the_exact_shell():
+    shell = Arm(q_min=[-np.pi, -np.pi, 1.0, -np.pi], q_max=[np.pi, np.pi, 2.0, np.pi], home=[0, -1.0, 1.5, 1.0])
+    # With d in [1, 2] the upper arm is 2 to 3 m long: reach |p| in [1, 4] m.
+    for arm, lo, hi in [(FREE, 0.0, 5.0), (LOCKED, 0.0, 2.0), (shell, 1.0, 4.0)]:
+        u = np.array([0.6, 0.0, 0.8])
+        assert arm.reachable(u * hi) and not arm.reachable(u * hi * (1 + 1e-12))
+        assert arm.reachable(u * lo) and (lo == 0 or not arm.reachable(u * lo * (1 - 1e-12)))
+    P = random_points(3000, 0.0, 5.0, seed=15)
+    rho = np.linalg.norm(P, axis=1)
+    np.testing.assert_array_equal(shell.reachable(P), (rho >= 1.0) & (rho <= 4.0))
+    inside = shell.reachable(P)
+    batch = ik.solve_many(shell, P)
+    assert_solved(shell, P[inside], ik.solve_many(shell, P[inside]))
+    assert np.all(batch.reason[~inside] == "unreachable")
+
+
+def test_singular_start_without_restart_reports_singular():
+    # Locked arm, elbow straight: det J = -a r sin(elbow) = 0, so Newton cannot take its first step.
+    p, q0 = [1.0, 1.0, 0.5], [0.0, 0.0, 0.0, 0.0]
+    result = ik.solve(LOCKED, p, q0=q0, start="q0", restart=False)
+    assert (result.reason, result.converged, result.iterations) == ("singular", False, 0)
+    assert ik.solve(LOCKED, p, q0=q0, start="q0").reason == "converged"  # the closed-form restart
+    # Damped least squares steps through the singular start.
+    assert ik.solve(LOCKED, p, q0=q0, start="q0", method="dls", restart=False).reason == "converged"
+
+
+def test_budget_exhausted_reports_max_iterations():
+    result = ik.solve(FREE, [-1.0, -2.0, 1.5], start="q0", max_iter=2, restart=False)
+    assert (result.reason, result.converged, result.iterations) == ("max_iterations", False, 2)
+    assert result.error > TOL and result.iterates.shape == (3, 4) and FREE.within_limits(result.q)
+    batch = ik.solve_many(FREE, [[-1.0, -2.0, 1.5]], start="q0", max_iter=2, restart=False)
+    assert batch.reason.tolist() == ["max_iterations"] and batch.iterations.tolist() == [2]
+
+
+# -- the closed-form family ------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("arm", [FREE, LOCKED], ids=["free", "locked"])
+def test_every_branch_at_every_extension_reaches_the_target(arm):
+    rng = np.random.default_rng(16)
+    for p in random_points(300, 0.0, 5.0 if arm is FREE else 2.0, seed=17):
+        family = ik.solutions(arm, p)
+        lo, hi = family.d_interval
+        assert family.reachable and lo <= hi
+        for d in (lo, hi, rng.uniform(lo, hi), family.default_d):
+            branches = family.at(d)
+            assert 1 <= len(branches) <= 4 and len(family.labels_at(d)) == len(branches)
+            np.testing.assert_allclose(arm.fk(branches), np.tile(p, (len(branches), 1)), atol=1e-12)
+            assert np.all(arm.within_limits(branches)) and np.all(branches[:, 2] == d)
+        assert len(family.configurations) == 4 and lo < family.default_d < hi or lo == hi
+
+
+def test_family_interval_and_flip_structure():
+    p = np.array([1.2, -2.0, 2.5])  # |p| = 3.41 m: d from |p| - 2 to 3 m
+    family = ik.solutions(FREE, p)
+    np.testing.assert_allclose(family.d_interval, (np.linalg.norm(p) - 2.0, 3.0))
+    down, up, flip_down, flip_up = family.configurations
+    assert family.labels == ("elbow down", "elbow up", "flipped pan, elbow down", "flipped pan, elbow up")
+    wrap = lambda angle: (angle + np.pi) % (2 * np.pi) - np.pi  # noqa: E731
+    for base, flip in ((down, flip_down), (up, flip_up)):
+        assert wrap(flip[0] - base[0] - np.pi) == pytest.approx(0.0, abs=1e-12)
+        assert wrap(flip[1] - (np.pi - base[1])) == pytest.approx(0.0, abs=1e-12)
+        assert wrap(flip[3] + base[3]) == pytest.approx(0.0, abs=1e-12)
+    # Elbow up: the elbow point lies above the shoulder-tip line (in the arm's plane, tip x elbow > 0).
+    h = np.linalg.norm(p[:2])
+    side = lambda q: h * np.sin(q[1]) - p[2] * np.cos(q[1])  # noqa: E731
+    assert side(up) > 0 > side(down)
+    # The flip is the same physical pose: the elbow point is where the base branch puts it.
+    elbow_point = lambda q: (1 + q[2]) * np.array(  # noqa: E731
+        [np.cos(q[1]) * np.cos(q[0]), np.cos(q[1]) * np.sin(q[0]), np.sin(q[1])])
+    np.testing.assert_allclose(elbow_point(flip_up), elbow_point(up), atol=1e-12)
+    np.testing.assert_allclose(elbow_point(flip_down), elbow_point(down), atol=1e-12)
+    # At the straight end of the interval elbow up and down coincide: two branches remain.
+    assert len(family.at(family.d_interval[0])) == 2
+    with pytest.raises(ValueError, match="^d must"):
+        family.at(family.d_interval[0] - 0.1)
+
+
+def test_family_on_the_pan_axis_uses_home_pan():
+    family = ik.solutions(FREE, [0.0, 0.0, -1.5])
+    np.testing.assert_allclose(family.configurations[:2, 0], FREE.home[0])
+    np.testing.assert_allclose(FREE.fk(family.configurations), np.tile([0.0, 0.0, -1.5], (4, 1)), atol=1e-12)
+
+
+def test_locked_family_and_unreachable_family():
+    family = ik.solutions(LOCKED, [0.3, 0.4, 1.0])
+    assert family.d_interval == (0.0, 0.0) and np.all(family.configurations[:, 2] == 0.0)
+    empty = ik.solutions(LOCKED, [0.0, 0.0, 2.5])
+    assert not empty.reachable and empty.configurations.shape == (0, 4) and empty.at(0.0).shape == (0, 4)
+
+
+def test_narrow_revolute_limits_keep_solutions_inside():
+    arm = Arm(q_min=[-1.0, -1.5, 0.0, 0.0], q_max=[1.0, 1.5, 3.0, 2.5], home=[0.0, -0.5, 0.5, 1.0])
+    Q = random_q(arm, 400, seed=18)
+    P = arm.fk(Q)
+    assert arm.reachable(P).all()
+    assert_solved(arm, P, ik.solve_many(arm, P))
+    for p in P[:20]:
+        family = ik.solutions(arm, p)
+        assert np.all(arm.within_limits(family.configurations))
+    assert not arm.reachable([-1.0, 0.0, 0.0])  # behind the arm: pan cannot turn there
+
+
+# -- redundancy: the null space and secondary tasks ------------------------------------------------------------
+
+
+@given(Q_STRATEGY)
+def test_null_space_is_in_the_kernel_of_the_jacobian(q):
+    n = ik.null_space(FREE, q)
+    assert n.shape == (4,) and np.linalg.norm(n) == pytest.approx(1.0) and n[3] >= 0.0
+    np.testing.assert_allclose(FREE.jacobian(q) @ n, 0.0, atol=1e-12)
+
+
+def test_null_space_projector_properties():
+    Q = random_q(FREE, 300, seed=19)
+    N = ik.null_space_projector(FREE, Q)
+    J = FREE.jacobian(Q)
+    n = ik.null_space(FREE, Q)
+    np.testing.assert_allclose(J @ N, 0.0, atol=1e-10)
+    np.testing.assert_allclose(N @ N, N, atol=1e-10)
+    np.testing.assert_allclose(N, np.swapaxes(N, -1, -2), atol=1e-12)
+    np.testing.assert_allclose(N, n[:, :, None] * n[:, None, :], atol=1e-9)  # rank one off the pan axis
+    assert ik.null_space(LOCKED, Q[0]) is None
+    np.testing.assert_allclose(ik.null_space_projector(LOCKED, Q[0] * [1, 1, 0, 1]), 0.0, atol=1e-10)
+
+
+def test_null_space_motion_leaves_the_tip_still_to_first_order():
+    rng = np.random.default_rng(20)
+    for q in random_q(FREE, 50, seed=21):
+        g = rng.normal(size=4)
+        direction = ik.null_space_projector(FREE, q) @ g
+        drift = [np.linalg.norm(FREE.fk(q + eps * direction) - FREE.fk(q)) for eps in (1e-3, 5e-4)]
+        general = np.linalg.norm(FREE.fk(q + 1e-3 * g) - FREE.fk(q))
+        assert drift[0] < 1e-5 * max(1.0, np.linalg.norm(g) ** 2) and drift[0] < 0.01 * general
+        assert drift[0] / drift[1] == pytest.approx(4.0, rel=0.05)  # second order in eps
+
+
+def test_manipulability_gradient_matches_finite_differences():
+    for q in random_q(FREE, 200, seed=22):
+        r = (1 + q[2]) * np.cos(q[1]) + np.cos(q[1] + q[3])
+        if abs(r) < 1e-3:
+            continue  # |r| has a kink on the pan axis
+        numeric = [(FREE.manipulability(q + h) - FREE.manipulability(q - h)) / 2e-6 for h in np.eye(4) * 1e-6]
+        np.testing.assert_allclose(ik.manipulability_gradient(FREE, q), numeric, atol=1e-6)
+
+
+def interior_targets(n, seed):
+    """Targets whose reaching interval of d is wide (|p| between 2.3 and 4.5 m), so the self-motion has room."""
+    return random_points(n, 2.3, 4.5, seed)
+
+
+def test_secondary_changes_the_solution_but_not_the_tip():
+    def lean(q):  # any callable gradient: push the tilt up
+        return np.array([0.0, 0.3, 0.0, 0.0])
+
+    for objective in (ik.toward_home(FREE), ik.avoid_singularities(FREE), lean):
+        for p in interior_targets(20, seed=23):
+            plain, moved = ik.solve(FREE, p), ik.solve(FREE, p, secondary=objective)
+            assert moved.reason == "converged" and np.linalg.norm(FREE.fk(moved.q) - p) < TOL
+            assert FREE.within_limits(moved.q) and moved.iterates.shape == (moved.iterations + 1, 4)
+            assert np.linalg.norm(moved.q - plain.q) > 1e-3  # it moved along the self-motion
+
+
+def test_toward_home_moves_the_solution_toward_home():
+    closer = []
+    for p in interior_targets(40, seed=24):
+        for start in ("closed_form", "q0"):
+            plain = ik.solve(FREE, p, start=start)
+            homeward = ik.solve(FREE, p, start=start, secondary=ik.toward_home(FREE, gain=0.5))
+            closer.append(np.linalg.norm(homeward.q - FREE.home) < np.linalg.norm(plain.q - FREE.home) - 1e-6)
+            # At the end the remaining pull toward home is perpendicular to the self-motion (a local optimum).
+            if homeward.iterations < 100 - ik.SETTLE_ITERATIONS:
+                assert abs(ik.null_space(FREE, homeward.q) @ (FREE.home - homeward.q)) < 1e-6
+    assert np.mean(closer) > 0.9
+
+
+def test_avoid_singularities_raises_manipulability():
+    raised = []
+    for p in interior_targets(40, seed=25):
+        plain = ik.solve(FREE, p)
+        lifted = ik.solve(FREE, p, secondary=ik.avoid_singularities(FREE, gain=0.1))
+        assert FREE.manipulability(lifted.q) >= FREE.manipulability(plain.q) - 1e-9
+        raised.append(FREE.manipulability(lifted.q) > FREE.manipulability(plain.q) + 1e-3)
+    assert np.mean(raised) > 0.9
+
+
+def test_secondary_gains_matter():
+    p = interior_targets(1, seed=26)[0]
+    weak = ik.solve(FREE, p, secondary=ik.toward_home(FREE, gain=0.01), max_iter=10)
+    strong = ik.solve(FREE, p, secondary=ik.toward_home(FREE, gain=0.5), max_iter=10)
+    assert np.linalg.norm(strong.q - FREE.home) < np.linalg.norm(weak.q - FREE.home)
+
+
+def test_secondary_on_the_locked_arm_is_refused():
+    with pytest.raises(ValueError, match="^secondary needs the free arm"):
+        ik.solve(LOCKED, [1.0, 0.0, 0.5], secondary=ik.toward_home(LOCKED))
+
+
+# -- bad input ---------------------------------------------------------------------------------------------------
+
+
+BAD_POINTS = [[1.0, 2.0], [np.nan, 0.0, 0.0], [np.inf, 0, 0], "abc", None, {"x": 1}]
+
+
+@pytest.mark.parametrize("bad", BAD_POINTS, ids=["short", "nan", "inf", "string", "none", "dict"])
+def test_bad_targets_are_rejected_by_name(bad):
+    with pytest.raises(ValueError, match="^p must be"):
+        ik.solve(FREE, bad)
+    with pytest.raises(ValueError, match="^p must be"):
+        ik.solutions(FREE, bad)
+    with pytest.raises(ValueError, match="^p must be"):
+        ik.reachable(FREE, bad)
+    with pytest.raises(ValueError, match="^points must be"):
+        ik.solve_many(FREE, bad if bad != [1.0, 2.0] else [[1.0, 2.0]])
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(method="gauss"), "method"),
+        (dict(method=None), "method"),
+        (dict(start="home"), "start"),
+        (dict(tol=0.0), "tol"),
+        (dict(tol=-1e-3), "tol"),
+        (dict(tol=np.nan), "tol"),
+        (dict(tol="small"), "tol"),
+        (dict(max_iter=0), "max_iter"),
+        (dict(max_iter=2.5), "max_iter"),
+        (dict(max_iter=True), "max_iter"),
+        (dict(q0=[0.0, 0.0, 0.0]), "q0"),
+        (dict(q0=[0.0, np.nan, 0.0, 0.0]), "q0"),
+    ],
+)
+def test_bad_options_are_rejected_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=f"^{name} must"):
+        ik.solve(FREE, [1.0, 0.0, 0.5], **kwargs)
+    with pytest.raises(ValueError, match=f"^{name} must"):
+        ik.solve_many(FREE, [[1.0, 0.0, 0.5]], **kwargs)
+
+
+def test_bad_secondary_and_gains_are_rejected_by_name():
+    with pytest.raises(ValueError, match="^secondary must"):
+        ik.solve(FREE, [1.0, 0.0, 0.5], secondary="home")
+    with pytest.raises(ValueError, match="^secondary must return"):
+        ik.solve(FREE, [3.0, 0.0, 0.5], secondary=lambda q: np.zeros(3))
+    with pytest.raises(ValueError, match="^secondary must return"):
+        ik.solve(FREE, [3.0, 0.0, 0.5], secondary=lambda q: np.full(4, np.nan))
+    for objective in (ik.toward_home, ik.avoid_singularities):
+        with pytest.raises(ValueError, match="^gain must"):
+            objective(FREE, gain=0.0)
+    with pytest.raises(ValueError, match="^q0 must"):
+        ik.solve_many(FREE, np.zeros((3, 3)) + 1.0, q0=np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="^q must"):
+        ik.null_space(FREE, [0.0, 0.0])
+    with pytest.raises(ValueError, match="^d must"):
+        ik.solutions(FREE, [1.0, 0.0, 0.0]).at("long")
