@@ -63,7 +63,7 @@ _ARM_RADIUS = 0.07
 #: The world point drawn at the viewer's orbit centre (m), and the camera's position relative to it in
 #: the viewer's y-up frame (x right, y up, z toward the viewer): world (x, -z, y).
 COURT_MIDDLE = np.array([2.2, 0.0, 0.2])
-CAMERA_POSITION = [-0.8, 1.2, 5.8]
+CAMERA_POSITION = [-0.5, 1.4, 5.2]
 
 
 def _meshcat():
