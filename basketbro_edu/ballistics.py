@@ -88,19 +88,28 @@ def shot_geometry(release, hoop):
 
 
 def _times(t, n: int, name: str = "t") -> np.ndarray:
-    """A positive finite flight time, or ``(n,)`` of them, as an array broadcastable against ``(n,)``."""
+    """A positive finite flight time (0-d), or ``(n,)`` of them (any length when ``n`` is 1)."""
     if np.ndim(t) == 0:
         return np.asarray(as_scalar(t, name, "flight time in seconds", positive=True))
     try:
         times = np.asarray(t, dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a positive flight time in seconds or an (N,) array of them") from None
-    if times.shape != (n,) or not np.all(np.isfinite(times)) or np.any(times <= 0):
+    if times.ndim != 1 or (n != 1 and len(times) != n) or not np.all(np.isfinite(times)) or np.any(times <= 0):
         raise ValueError(
             f"{name} must be a positive flight time in seconds or an ({n},) array of positive finite times, "
             f"got {t!r}"
         )
     return times
+
+
+def _shot_and_times(release, hoop, t):
+    """``(d (N, 3), t (N,) or 0-d, single)``; one shot with ``(M,)`` times becomes M shots."""
+    d, single = shot_geometry(release, hoop)
+    t = _times(t, len(d))
+    if t.ndim == 1 and len(d) == 1:
+        d, single = np.broadcast_to(d, (len(t), 3)), False
+    return d, t, single
 
 
 def _gravity(g) -> float:
@@ -128,8 +137,7 @@ def release_velocity(release, hoop, t, g=G):
     ...
     ValueError: t must be a positive flight time in seconds, got 0.0
     """
-    d, single = shot_geometry(release, hoop)
-    t = _times(t, len(d))
+    d, t, single = _shot_and_times(release, hoop, t)
     g = _gravity(g)
     v0 = d / t[..., None]
     v0[:, 2] += 0.5 * g * t
@@ -142,8 +150,7 @@ def arrival_velocity(release, hoop, t, g=G):
     >>> arrival_velocity([0, 0, 0], [4, 0, 0], 1.0)
     array([ 4.   ,  0.   , -4.905])
     """
-    d, single = shot_geometry(release, hoop)
-    t = _times(t, len(d))
+    d, t, single = _shot_and_times(release, hoop, t)
     v = d / t[..., None]
     v[:, 2] -= 0.5 * _gravity(g) * t
     return _out(v, single)
@@ -191,8 +198,7 @@ def launch_angle(release, hoop, t, g=G):
     >>> round(float(np.degrees(launch_angle([0, 0, 0], [4, 0, 0], 1.0))), 3)
     50.803
     """
-    d, single = shot_geometry(release, hoop)
-    t = _times(t, len(d))
+    d, t, single = _shot_and_times(release, hoop, t)
     return _out(np.arctan2(d[:, 2] + 0.5 * _gravity(g) * t**2, _horizontal(d)), single)
 
 
@@ -217,8 +223,7 @@ def entry_angle(release, hoop, t, g=G):
     >>> float(entry_angle([0, 0, 0], [0, 0, 1], 1.0))                          # straight up and back down
     1.5707963267948966
     """
-    d, single = shot_geometry(release, hoop)
-    t = _times(t, len(d))
+    d, t, single = _shot_and_times(release, hoop, t)
     return _out(np.arctan2(0.5 * _gravity(g) * t**2 - d[:, 2], _horizontal(d)), single)
 
 

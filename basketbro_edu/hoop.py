@@ -110,12 +110,13 @@ def rim_distance(points, center, ring_radius):
     rel = np.asarray(points, dtype=np.float64) - center
     rho = np.hypot(rel[..., 0], rel[..., 1])
     on_axis = rho == 0.0
-    safe = np.where(on_axis, 1.0, rho)
-    cos = np.where(on_axis, 1.0, rel[..., 0] / safe)
-    sin = np.where(on_axis, 0.0, rel[..., 1] / safe)
-    radius = np.asarray(ring_radius)
-    offset = np.stack([rel[..., 0] - radius * cos, rel[..., 1] - radius * sin, rel[..., 2]], axis=-1)
-    distance = np.linalg.norm(offset, axis=-1)
+    if np.any(on_axis):
+        rel = rel.copy()
+        rel[on_axis, 0] = 1e-300  # on the axis take the circle point toward +x
+        rho = np.where(on_axis, 1e-300, rho)
+    shrink = 1.0 - np.asarray(ring_radius) / rho
+    offset = rel * np.stack([shrink, shrink, np.ones_like(shrink)], axis=-1)
+    distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
     return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
 
 
@@ -135,8 +136,8 @@ def board_distance(points, center, normal, width, height):
     u = np.stack([-normal[..., 1], normal[..., 0], np.zeros_like(normal[..., 0])], axis=-1)
     across = np.sum(rel * u, axis=-1)
     half_w, half_h = np.asarray(width) / 2, np.asarray(height) / 2
-    du = across - np.clip(across, -half_w, half_w)
-    dz = rel[..., 2] - np.clip(rel[..., 2], -half_h, half_h)
+    du = across - np.minimum(np.maximum(across, -half_w), half_w)   # beyond the plate's side edges
+    dz = rel[..., 2] - np.minimum(np.maximum(rel[..., 2], -half_h), half_h)
     dn = np.sum(rel * normal, axis=-1)
     offset = dn[..., None] * normal + du[..., None] * u
     offset[..., 2] += dz
