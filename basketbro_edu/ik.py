@@ -207,6 +207,7 @@ _FLIP_TILT = _FLIP_PAN
 _SIGN_PHI = np.array([1.0, 1.0, -1.0, -1.0])
 _SIGN_BETA = np.array([-1.0, 1.0, 1.0, -1.0])
 _SIGN_ELBOW = np.array([1.0, -1.0, -1.0, 1.0])
+_ONE, _MINUS_ONE = np.float64(1.0), np.float64(-1.0)
 
 
 def _branch_angles(arm, P, d):
@@ -221,7 +222,7 @@ def _branch_angles(arm, P, d):
     a = UPPER_ARM + d
     # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
     cos_elbow = (h * h + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
-    cos_elbow = np.minimum(np.maximum(cos_elbow, -1.0), 1.0)
+    cos_elbow = np.minimum(np.maximum(cos_elbow, _MINUS_ONE), _ONE)
     elbow = np.arccos(cos_elbow)
     beta = np.arctan2(LOWER_ARM * np.sin(elbow), a + LOWER_ARM * cos_elbow)
     phi = np.arctan2(z, h)
@@ -250,8 +251,9 @@ def _nearest_solution(arm, P, Q0, rho):
     else:
         lo, hi = _d_interval(arm, rho)
         margin = np.minimum(END_MARGIN, 0.25 * (hi - lo))
-        lo_seed = np.where(lo > arm.q_min[2], lo + margin, lo)
-        hi_seed = np.where(hi < arm.q_max[2], hi - margin, hi)
+        # Away from the straight end (d = rho - 2) and the folded end (d = rho), not from the limits.
+        lo_seed = np.maximum(arm.q_min[2], rho - (UPPER_ARM + LOWER_ARM) + margin)
+        hi_seed = np.minimum(arm.q_max[2], rho + (LOWER_ARM - UPPER_ARM) - margin)
         candidates = [np.minimum(np.maximum(Q0[:, 2], lo_seed), hi_seed)]
         if not _limits(arm).full_turns:
             candidates += [lo + (hi - lo) * s for s in np.linspace(0.0, 1.0, D_GRID)]
@@ -265,6 +267,8 @@ def _nearest_solution(arm, P, Q0, rho):
         k = score.argmax(axis=1)
         q = np.empty((n, 4))
         q[:, 0], q[:, 1], q[:, 2], q[:, 3] = pan_b[rows, k], tilt_b[rows, k], d, elbow_b[rows, k]
+        if valid is None:  # full-turn limits: one candidate d, every branch valid
+            return q, np.ones(n, dtype=bool)
         score = score[rows, k]
         if best_q is None:
             best_q, best_score = q, score
