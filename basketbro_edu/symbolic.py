@@ -229,8 +229,8 @@ _COLLAPSED_UPPER_ARM = (
     "collapsed upper arm (outside the limits)",
     "(1 + d + cos e)^2 + (1 + d)^2 sin^2 e + cos^2 e, the squared planar minors of the columns tilt, d, elbow: "
     "all three vanish together only at d = -1 m with theta_elbow = +-pi/2 (an upper arm of zero length), "
-    "which d >= 0 excludes. In its vertical plane the free arm always moves the tip both ways, so its only "
-    "singular set is the pan axis.",
+    "which d >= 0 excludes; on d in [0, 3] m the sum is at least 1. In its vertical plane the free arm always "
+    "moves the tip both ways, so its only singular set is the pan axis.",
 )
 
 
@@ -489,6 +489,7 @@ def entry_angle_expr():
     return sp.atan(sp.simplify(-v[2] / (s.D / s.t)))
 
 
+@cache
 def ballistic_function(expr):
     """Lambdify a ballistic expression over ``(dx, dy, dz, D, L, g, t, alpha)`` (numpy, broadcasting).
 
@@ -539,7 +540,8 @@ def _report_numeric():
 def report_flight_time(release, hoop):
     """The report's t_opt (its "s") for a release point and a hoop centre, (3,) -> float, (N, 3) -> (N,).
 
-    Evaluated from ``report_flight_time_expr``. A radicand below zero raises ValueError (no NaN).
+    Evaluated from ``report_flight_time_expr``. Its radicand is 8 (dx^2 + dy^2) plus a positive definite
+    quadratic in (h_z, r_z) whose least value is 0.75 (at h_z = 0.5, r_z = 0.75), so it is always real.
 
     >>> round(report_flight_time([0.8, 0.0, 1.2], [4.5, 0.0, 1.55]), 3)   # t* = sqrt(2 L / g) is 0.870 s
     2.433
@@ -547,8 +549,5 @@ def report_flight_time(release, hoop):
     p_rel, single_rel = as_batch(release, "release")
     p_hoop, single_hoop = as_batch(getattr(hoop, "center", hoop), "hoop")
     rel, hp = np.broadcast_arrays(p_rel, p_hoop)
-    with np.errstate(invalid="ignore"):
-        t = np.asarray(_report_numeric()(*hp.T, *rel.T), dtype=float)
-    if not np.all(np.isfinite(t)):
-        raise ValueError("the report's formula has a negative radicand for this release and hoop (no real t_opt)")
+    t = np.asarray(_report_numeric()(*hp.T, *rel.T), dtype=float)
     return float(t[0]) if single_rel and single_hoop else t
