@@ -183,17 +183,21 @@ class Arm:
 
     # -- inverse kinematics (the algorithms live in basketbro_edu.ik) --------------------------------
 
-    def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None):
-        """Solve fk(q) = p; see ``basketbro_edu.ik.solve``. Returns an ``IKResult``."""
+    def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form"):
+        """Solve fk(q) = p; see ``basketbro_edu.ik.solve``. Returns an ``IKResult``.
+
+        ``start="q0"`` runs Newton from q0 (home by default) as in the course report; the default starts
+        from the closed-form solution nearest q0.
+        """
         from . import ik
 
-        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary)
+        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary, start=start)
 
-    def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100):
+    def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form"):
         """Vectorised IK over (N, 3) targets; see ``basketbro_edu.ik.solve_many``."""
         from . import ik
 
-        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter)
+        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter, start=start)
 
     def ik_solutions(self, p):
         """The closed-form solution family of a target; see ``basketbro_edu.ik.solutions``."""

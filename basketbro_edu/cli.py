@@ -43,7 +43,8 @@ def _ik(args) -> int:
 
     arm = Arm(lock_prismatic=args.lock_prismatic)
     p = np.array(args.point, dtype=float)
-    result = arm.ik(p, method=args.method)
+    # Newton from home, as in the course report (it restarts from the closed form if it stalls).
+    result = arm.ik(p, method=args.method, start="q0")
     mode = "locked (d = 0, reach 2 m)" if arm.lock_prismatic else "free (reach 5 m)"
     print(f"target p = {_fmt_vector(p)}, |p| = {np.linalg.norm(p):.3f} m, arm {mode}")
     print(f"{args.method}: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
