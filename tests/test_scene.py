@@ -236,3 +236,9 @@ def test_the_live_server_does_not_outlive_a_killed_parent():
     finally:
         parent.kill()
         parent.wait()
+
+
+def test_importing_viz_loads_neither_matplotlib_nor_meshcat():
+    code = "import sys, basketbro_edu.viz; print('matplotlib' in sys.modules, 'meshcat' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.split() == ["False", "False"], done.stderr
