@@ -43,11 +43,11 @@ def _ik(args) -> int:
 
     arm = Arm(lock_prismatic=args.lock_prismatic)
     p = np.array(args.point, dtype=float)
-    # Newton from home, as in the course report (it restarts from the closed form if it stalls).
-    result = arm.ik(p, method=args.method, start="q0")
+    # Newton seeded by the closed-form solution nearest home (arm.ik(p, start="q0") is the report's plain start).
+    result = arm.ik(p, method=args.method)
     mode = "locked (d = 0, reach 2 m)" if arm.lock_prismatic else "free (reach 5 m)"
     print(f"target p = {_fmt_vector(p)}, |p| = {np.linalg.norm(p):.3f} m, arm {mode}")
-    print(f"{args.method}: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
+    print(f"{args.method} from the closed-form seed: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
     if result.reason == "unreachable":
         limit = 2.0 if arm.lock_prismatic else 5.0
         print(f"The target is outside the workspace (|p| > {limit:g} m): move it closer to the shoulder.")
