@@ -149,7 +149,8 @@ def null_space_speed(qdot, n, qdot_max):
     With w_i = |n_i| / qdot_max_i and r_i = -qdot_i / n_i the objective is max_i w_i |s - r_i| (joints with
     n_i = 0 add a constant), a weighted 1-centre problem on a line. For one pair of joints the best value is
     w_i w_j |r_i - r_j| / (w_i + w_j), at s = (w_i r_i + w_j r_j) / (w_i + w_j); by Helly's theorem in one
-    dimension the optimum over all joints is the pair with the largest such value, at that pair's point.
+    dimension the optimum over all joints is the largest such value, attained in the intersection of the
+    intervals |s - r_i| <= value / w_i.
 
     >>> float(null_space_speed(np.array([1.0, -1.0]), np.array([1.0, 1.0]), np.array([1.0, 1.0])))
     0.0
@@ -158,24 +159,22 @@ def null_space_speed(qdot, n, qdot_max):
     """
     qdot, n = np.broadcast_arrays(np.asarray(qdot, float), np.asarray(n, float))
     w = np.abs(n) / qdot_max
-    moving = w > 0
+    # A joint the null motion moves by less than 1e-9 of the largest component counts as idle (constant).
+    moving = np.abs(n) > 1e-9 * np.max(np.abs(n), axis=-1, keepdims=True)
     r = np.where(moving, -qdot / np.where(moving, n, 1.0), 0.0)
-    best_value = np.full(qdot.shape[:-1], -1.0)
-    best_s = np.zeros(qdot.shape[:-1])
-    # Fall-back when no pair binds: the root of the joint the null motion moves most.
-    k = np.argmax(w, axis=-1)[..., None]
-    fallback = np.take_along_axis(r, k, -1)[..., 0]
+    best_value = np.zeros(qdot.shape[:-1])
     for i in range(qdot.shape[-1]):
         for j in range(i + 1, qdot.shape[-1]):
             wi, wj = w[..., i], w[..., j]
             both = (wi > 0) & (wj > 0)
-            total = np.where(both, wi + wj, 1.0)
-            value = np.where(both, wi * wj * np.abs(r[..., i] - r[..., j]) / total, -1.0)
-            s = (wi * r[..., i] + wj * r[..., j]) / total
-            better = value > best_value
-            best_value = np.where(better, value, best_value)
-            best_s = np.where(better, s, best_s)
-    return np.where(best_value > 0, best_s, fallback)
+            value = np.where(both, wi * wj * np.abs(r[..., i] - r[..., j]) / np.where(both, wi + wj, 1.0), 0.0)
+            best_value = np.maximum(best_value, value)
+    # Every moving joint's interval |s - r_i| <= value / w_i holds the optimum; take the middle of their
+    # intersection (a single point unless a nearly idle joint makes the optimum flat).
+    reach = np.where(moving, best_value[..., None] / np.where(moving, w, 1.0), np.inf)
+    lo = np.max(np.where(moving, r - reach, -np.inf), axis=-1)
+    hi = np.min(np.where(moving, r + reach, np.inf), axis=-1)
+    return np.where(moving.any(-1), 0.5 * (lo + hi), 0.0)
 
 
 # -- peaks of the planned motion -----------------------------------------------------------------------------

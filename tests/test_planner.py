@@ -1,0 +1,170 @@
+"""The planner: the exact null-space choice, the default limits' claims, the report's scenarios, reasons."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from basketbro_edu import court
+from basketbro_edu.arm import Arm
+from basketbro_edu.planner import motion_check, null_space_speed, options, plan_shot
+from basketbro_edu.shot import simulate_shot
+
+FULL_COURT_HOOP = np.array([court.DEFAULT_RELEASE[0] + 28.0, 0.0, court.DEFAULT_HOOP[2]])
+MODES = [False, True]
+
+
+@given(arrays(np.float64, 4, elements=st.floats(-10, 10)), arrays(np.float64, 4, elements=st.floats(-1, 1)),
+       arrays(np.float64, 4, elements=st.floats(0.5, 5)))
+def test_null_space_speed_is_the_exact_minimiser(qdot, n, qdot_max):
+    if np.linalg.norm(n) < 1e-3:
+        n = np.array([0.5, -0.5, 0.5, 0.5])
+    n = n / np.linalg.norm(n)  # a unit null vector, as ik.null_space returns
+    s = float(null_space_speed(qdot, n, qdot_max))
+    best = np.max(np.abs(qdot + s * n) / qdot_max)
+    grid = np.linspace(-100, 100, 20001)
+    brute = np.max(np.abs(qdot[None] + grid[:, None] * n[None]) / qdot_max, axis=1)
+    assert best <= brute.min() + 1e-9
+    # and no nearby s does better (the grid could miss a sharp minimum)
+    for ds in (-1e-6, 1e-6):
+        assert best <= np.max(np.abs(qdot + (s + ds) * n) / qdot_max) + 1e-9
+
+
+def test_null_space_speed_is_vectorised():
+    rng = np.random.default_rng(0)
+    qdot, n = rng.normal(size=(5, 7, 4)), rng.normal(size=(7, 4))
+    s = null_space_speed(qdot, n, np.ones(4))
+    assert s.shape == (5, 7)
+    assert float(s[2, 3]) == float(null_space_speed(qdot[2, 3], n[3], np.ones(4)))
+
+
+@pytest.mark.parametrize("lock", MODES)
+@pytest.mark.parametrize("release, hoop", [
+    (court.DEFAULT_RELEASE, court.DEFAULT_HOOP),             # the default scene: 3.7 m in front, rim height
+    (court.DEFAULT_RELEASE, court.DEFAULT_HOOP + [0.5, 0.0, 0.0]),
+    (court.DEFAULT_RELEASE, court.DEFAULT_HOOP + [-0.5, 1.0, 0.0]),
+    ([0.6, 0.3, 1.0], court.DEFAULT_HOOP),
+    ([1.0, 0.0, 0.8], court.DEFAULT_HOOP + [0.0, -0.8, 0.0]),
+])
+def test_default_limits_make_free_throw_like_shots_feasible(lock, release, hoop):
+    plan = plan_shot(Arm(lock_prismatic=lock), release, hoop)
+    assert plan.feasible, plan.reason
+    assert plan.expected_outcome == "made" and plan.reason == ""
+    assert np.max(plan.peak_speed_ratio) <= 1.0
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_default_limits_make_a_full_court_shot_infeasible_with_the_reason(lock):
+    plan = plan_shot(Arm(lock_prismatic=lock), court.DEFAULT_RELEASE, FULL_COURT_HOOP)
+    assert not plan.feasible
+    assert plan.expected_outcome == "missed"
+    assert "times the speed limit of joint" in plan.reason and "move the hoop closer" in plan.reason
+    assert np.max(plan.peak_speed_ratio) > 1.0
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_a_feasible_plan_releases_exactly_v0_and_clamped_equals_ideal(lock):
+    arm = Arm(lock_prismatic=lock)
+    plan = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    np.testing.assert_allclose(arm.jacobian(plan.q_rel) @ plan.qdot_rel, plan.v0, atol=1e-12)
+    np.testing.assert_allclose(arm.fk(plan.q_rel), court.DEFAULT_RELEASE, atol=1e-12)
+    clamped = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    ideal = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, tracking="ideal")
+    assert clamped.release_velocity_error < 1e-9 and not clamped.saturated.any()
+    n = min(len(clamped.t), len(ideal.t))
+    np.testing.assert_allclose(clamped.q[:n], ideal.q[:n], atol=1e-9)
+    np.testing.assert_allclose(clamped.qdot[:n], ideal.qdot[:n], atol=1e-9)
+
+
+def test_report_scenario_fixed_shot_under_tight_limits_saturates_and_misses_planned_makes_it():
+    arm = Arm(qdot_max=[3.0, 5.0, 2.5, 8.0])
+    fixed = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="fixed")
+    assert fixed.plan.flight_time == 1.0
+    assert fixed.saturated.any() and fixed.outcome == "missed" and fixed.release_velocity_error > 0.1
+    assert not fixed.plan.feasible and "speed limit" in fixed.plan.reason
+    assert "hit a limit" in fixed.diagnosis
+    planned = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert planned.plan.feasible and planned.outcome == "made" and not planned.saturated.any()
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_report_scenario_planned_declares_an_impossible_shot_infeasible_before_the_throw(lock):
+    arm = Arm(lock_prismatic=lock, qdot_max=[2.0, 2.5, 2.0, 3.5])
+    fixed = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="fixed")
+    assert fixed.saturated.any() and fixed.outcome == "missed"
+    plan = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert not plan.feasible and plan.expected_outcome == "missed"
+    assert "times the speed limit of joint" in plan.reason
+
+
+def test_the_locked_arm_reports_an_out_of_workspace_release_with_its_distance():
+    plan = plan_shot(Arm(lock_prismatic=True), [0.0, 0.0, 2.31], court.DEFAULT_HOOP)
+    assert plan.expected_outcome == "unreachable" and not plan.feasible
+    assert plan.reason == ("release (0.00, 0.00, 2.31) is outside the workspace of the locked arm "
+                           "(|p| = 2.31 m > 2 m): move it closer")
+
+
+def test_an_unreachable_pile_is_reported():
+    plan = plan_shot(Arm(lock_prismatic=True), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, pile=[3.0, 0.0, -1.38])
+    assert plan.expected_outcome == "unreachable"
+    assert plan.reason.startswith("the pile (3.00, 0.00, -1.38) is outside the workspace")
+
+
+def test_strategies_choose_their_flight_times():
+    from basketbro_edu import ballistics
+
+    arm, release, hoop = Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP
+    assert plan_shot(arm, release, hoop, strategy="fixed", flight_time=0.8).flight_time == 0.8
+    t_star = ballistics.min_speed_flight_time(release, hoop)
+    assert plan_shot(arm, release, hoop, strategy="min_speed").flight_time == pytest.approx(t_star)
+    t_lo, t_hi = ballistics.clean_entry_flight_times(release, hoop)
+    clean = plan_shot(arm, release, hoop, strategy="clean_entry")
+    assert clean.flight_time == pytest.approx(min(max(t_star, t_lo), t_hi))
+    assert clean.entry_angle >= ballistics.CLEAN_ENTRY_ANGLE - 1e-9
+    planned = plan_shot(arm, release, hoop)
+    assert t_lo <= planned.flight_time <= t_hi
+
+
+def test_motion_check_sees_the_windup_not_only_the_release_instant():
+    arm = Arm()
+    opts = options()
+    q_rel = np.array([0.0, 0.5, 0.3, 0.5])
+    ratio, past = motion_check(arm, opts, arm.home, q_rel, np.zeros(4))
+    assert np.all(ratio < 1) and np.all(past == 0)
+    # a release velocity within the limit that cocks the extension below d = 0
+    ratio, past = motion_check(arm, opts, arm.home, q_rel, np.array([0.0, 0.0, 3.0, 0.0]))  # cocked at 0.3 - 3 * 0.125
+    assert ratio[2] < 1 and past[2] > 0
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(strategy="best"), "strategy"),
+        (dict(tracking="perfect"), "tracking"),
+        (dict(flight_time=-1.0, strategy="fixed"), "flight_time"),
+        (dict(flight_time=1.0), "flight_time"),
+        (dict(durations=(3.0, 3.0)), "durations"),
+        (dict(rate=0), "rate"),
+        (dict(secondary="away"), "secondary"),
+        (dict(spline="linear"), "spline"),
+        (dict(pile=[1.0, 2.0]), "pile"),
+        (dict(follow_through=5.0), "follow_through"),
+    ],
+)
+def test_bad_options_are_rejected_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, **kwargs)
+
+
+@pytest.mark.parametrize("release, hoop, name", [([1.0, np.nan, 0.0], court.DEFAULT_HOOP, "release"),
+                                                  (court.DEFAULT_RELEASE, "hoop", "hoop"),
+                                                  (court.DEFAULT_RELEASE, [1.0, 2.0], "hoop")])
+def test_bad_positions_are_rejected_by_name(release, hoop, name):
+    with pytest.raises(ValueError, match=name):
+        plan_shot(Arm(), release, hoop)
+
+
+def test_the_arm_must_be_an_arm():
+    with pytest.raises(ValueError, match="arm"):
+        plan_shot("arm", court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
