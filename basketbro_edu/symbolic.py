@@ -78,9 +78,7 @@ class SingularFactor:
         >>> round(tip_on_axis.evaluate([0.0, np.pi / 2, 0.0, 0.0]), 12) + 0.0   # arm straight up
         0.0
         """
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
-        value = _numeric((self.expr,))(Q)[:, 0]
-        return float(value[0]) if single else value
+        return joint_function(self.expr)(q)
 
 
 def symbols():
@@ -278,6 +276,24 @@ def _numeric(exprs):
 
     def evaluate(Q):
         return np.stack(np.broadcast_arrays(*f(*Q.T), Q[:, 0]), axis=-1)[:, : len(exprs)].astype(float)
+
+    return evaluate
+
+
+@cache
+def joint_function(expr):
+    """A sympy expression in the joint symbols, lambdified: q (4,) -> float, (N, 4) -> (N,).
+
+    >>> manipulability_squared = joint_function(manipulability_squared_expr())
+    >>> round(manipulability_squared([0.0, 0.0, 0.0, np.pi / 2]), 12)   # Arm().manipulability squared
+    2.0
+    """
+    f = _numeric((expr,))
+
+    def evaluate(q):
+        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        value = f(Q)[:, 0]
+        return float(value[0]) if single else value
 
     return evaluate
 
