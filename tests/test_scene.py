@@ -186,10 +186,17 @@ def test_the_backend_choice_outside_the_tests(monkeypatch):
 
 def test_the_static_scene_displays_by_reference_to_a_written_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    shown = Scene(backend="static").show(height=300)
-    assert (tmp_path / "_output" / "basketbro_scene.html").stat().st_size > 500_000
-    assert 'src="_output/basketbro_scene.html"' in shown._repr_html_()
+    monkeypatch.setenv("JPY_SESSION_NAME", str(tmp_path / "03_redundancy.ipynb"))
+    first, second = Scene(backend="static"), Scene(backend="static")
+    shown = first.show(height=300)
+    pages = sorted((tmp_path / "_output").iterdir())
+    assert len(pages) == 1 and pages[0].name.startswith("03_redundancy_scene")
+    assert pages[0].stat().st_size > 500_000
+    assert f'src="_output/{pages[0].name}"' in shown._repr_html_()
     assert len(shown._repr_html_()) < 1000  # the notebook keeps a reference, not the page
+    second.show()
+    first.show()  # each scene keeps its own page
+    assert len(list((tmp_path / "_output").iterdir())) == 2
     inline = Scene(backend="static").show(inline=True)
     assert "srcdoc=" in inline.data and len(inline.data) > 500_000
 

@@ -347,6 +347,17 @@ def choose_backend(backend: str = "auto") -> str:
 # -- the scene -------------------------------------------------------------------------------------
 
 
+def output_page(name: str) -> Path:
+    """Where a notebook's static page goes: ``_output/<notebook>_<name>.html`` relative to the kernel's folder.
+
+    The notebook's name comes from ``$JPY_SESSION_NAME`` (set by Jupyter Server 2) when known, so two
+    notebooks in one folder do not overwrite each other's pages.
+    """
+    session = os.environ.get("JPY_SESSION_NAME", "")
+    prefix = f"{Path(session).stem}_" if session else ""
+    return Path("_output") / f"{prefix}{name}.html"
+
+
 class Scene:
     """The Basketbro scene in meshcat: floor, base, arm, ball, pile, release marker and hoop.
 
@@ -368,8 +379,11 @@ class Scene:
     True
     """
 
+    _pages_written = 0
+
     def __init__(self, arm=None, *, backend="auto", release=None, hoop=None, pile=None):
         self.arm = Arm() if arm is None else arm
+        self._page = None
         self.backend = choose_backend(backend)
         m = _meshcat()
         if self.backend == "live":
@@ -534,8 +548,8 @@ class Scene:
         """The object a notebook cell returns to display the scene.
 
         Live: an iframe on the viewer's URL. Static: the page is written to ``path`` (default
-        ``_output/basketbro_scene.html`` next to the notebook) and shown as an iframe with that relative
-        ``src``, so the notebook stays small. ``inline=True`` embeds the page in the output instead
+        ``output_page("scene<k>")``: ``_output/`` next to the notebook, one file per scene) and shown as an
+        iframe with that relative ``src``, so the notebook stays small. ``inline=True`` embeds the page in the output instead
         (``srcdoc``, about 1 MB; the default in Colab, which serves no local files).
         """
         from IPython.display import HTML, IFrame
@@ -548,8 +562,12 @@ class Scene:
             srcdoc = self.html().replace("&", "&amp;").replace('"', "&quot;")
             return HTML(f'<div><iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; border: none">'
                         "</iframe></div>")
-        path = Path("_output/basketbro_scene.html" if path is None else path)
-        self.save(path)
+        if path is None:
+            if self._page is None:
+                Scene._pages_written += 1
+                self._page = output_page(f"scene{Scene._pages_written}")
+            path = self._page
+        path = self.save(path)
         return IFrame(path.as_posix(), width="100%", height=height)
 
     def _ipython_display_(self):

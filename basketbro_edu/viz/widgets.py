@@ -88,19 +88,20 @@ class ShotLab:
     backend:
         The scene backend, ``"auto"``, ``"live"`` or ``"static"`` (see ``basketbro_edu.viz.scene``).
     page:
-        Where the static backend writes the page the 3D view shows (relative to the notebook).
+        Where the static backend writes the page the 3D view shows; default
+        ``scene.output_page("shot_lab")`` (``_output/`` next to the notebook).
     """
 
-    def __init__(self, arm=None, *, backend="auto", page="_output/shot_lab.html"):
+    def __init__(self, arm=None, *, backend="auto", page=None):
         import ipywidgets as widgets
 
-        from .scene import Scene
+        from .scene import Scene, output_page
 
         self.base_arm = Arm() if arm is None else arm
         self.result = None
         self.figure = None
         self.scene = Scene(self.base_arm, backend=backend)
-        self.view = _SceneView(self.scene, page)
+        self.view = _SceneView(self.scene, output_page("shot_lab") if page is None else page)
         axes = "xyz"
         self.release_sliders = [
             _slider(f"release {axes[i]} [m]", *RELEASE_RANGES[i], court.DEFAULT_RELEASE[i], 0.05) for i in range(3)
@@ -214,14 +215,14 @@ class JointSliders:
     The prismatic slider is disabled for a locked arm.
     """
 
-    def __init__(self, arm=None, *, backend="auto", page="_output/joint_sliders.html"):
+    def __init__(self, arm=None, *, backend="auto", page=None):
         import ipywidgets as widgets
 
-        from .scene import Scene
+        from .scene import Scene, output_page
 
         self.arm = Arm() if arm is None else arm
         self.scene = Scene(self.arm, backend=backend)
-        self.view = _SceneView(self.scene, page)
+        self.view = _SceneView(self.scene, output_page("joint_sliders") if page is None else page)
         self.sliders = []
         for j, (name, unit) in enumerate(zip(JOINT_NAMES, JOINT_UNITS)):
             step = 0.01 if unit == "m" else np.pi / 180
