@@ -157,7 +157,7 @@ def test_manipulability_squared_expr_is_det_JJT_numerically(unit):
     Q = configurations(unit)
     J = symbolic.jacobian_function()(Q)
     det_numeric = np.linalg.det(J @ np.swapaxes(J, 1, 2))
-    value = symbolic._numeric((symbolic.manipulability_squared_expr(),))(Q)[:, 0]
+    value = symbolic.joint_function(symbolic.manipulability_squared_expr())(Q)
     np.testing.assert_allclose(value, det_numeric, atol=1e-9, rtol=1e-9)
     np.testing.assert_allclose(np.sqrt(value), FREE.manipulability(Q), atol=1e-7)
 
@@ -218,7 +218,7 @@ def test_locked_arm_det_factors_into_reach_and_sin_elbow():
 @given(unit_batches)
 def test_locked_det_equals_numeric_det_of_the_active_jacobian(unit):
     Q = configurations(unit, LOCKED)
-    det = symbolic._numeric((symbolic.locked_jacobian_det_expr(),))(Q)[:, 0]
+    det = symbolic.joint_function(symbolic.locked_jacobian_det_expr())(Q)
     np.testing.assert_allclose(det, np.linalg.det(LOCKED.active_jacobian(Q)), atol=1e-12)
     np.testing.assert_allclose(np.abs(det), LOCKED.manipulability(Q), atol=1e-7)
 
