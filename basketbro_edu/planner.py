@@ -163,18 +163,27 @@ def null_space_speed(qdot, n, qdot_max):
     moving = np.abs(n) > 1e-9 * np.max(np.abs(n), axis=-1, keepdims=True)
     r = np.where(moving, -qdot / np.where(moving, n, 1.0), 0.0)
     best_value = np.zeros(qdot.shape[:-1])
+    candidates = []
     for i in range(qdot.shape[-1]):
         for j in range(i + 1, qdot.shape[-1]):
             wi, wj = w[..., i], w[..., j]
-            both = (wi > 0) & (wj > 0)
-            value = np.where(both, wi * wj * np.abs(r[..., i] - r[..., j]) / np.where(both, wi + wj, 1.0), 0.0)
+            both = moving[..., i] & moving[..., j]
+            total = np.where(both, wi + wj, 1.0)
+            value = np.where(both, wi * wj * np.abs(r[..., i] - r[..., j]) / total, 0.0)
             best_value = np.maximum(best_value, value)
-    # Every moving joint's interval |s - r_i| <= value / w_i holds the optimum; take the middle of their
-    # intersection (a single point unless a nearly idle joint makes the optimum flat).
+            candidates.append(np.where(both, (wi * r[..., i] + wj * r[..., j]) / total, 0.0))
+    # Every moving joint's interval |s - r_i| <= value / w_i holds the optimum; the middle of their
+    # intersection covers a flat optimum (a nearly idle joint), the pairs' points the usual sharp one.
     reach = np.where(moving, best_value[..., None] / np.where(moving, w, 1.0), np.inf)
     lo = np.max(np.where(moving, r - reach, -np.inf), axis=-1)
     hi = np.min(np.where(moving, r + reach, np.inf), axis=-1)
-    return np.where(moving.any(-1), 0.5 * (lo + hi), 0.0)
+    candidates.append(np.where(moving.any(-1), 0.5 * (lo + hi), 0.0))
+    best_s, best_f = np.zeros(qdot.shape[:-1]), np.full(qdot.shape[:-1], np.inf)
+    for s in candidates:  # evaluating each candidate keeps the answer exact to rounding
+        f = np.max(np.abs(qdot + s[..., None] * n) / qdot_max, axis=-1)
+        better = f < best_f
+        best_s, best_f = np.where(better, s, best_s), np.where(better, f, best_f)
+    return best_s
 
 
 # -- peaks of the planned motion -----------------------------------------------------------------------------

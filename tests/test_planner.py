@@ -25,10 +25,10 @@ def test_null_space_speed_is_the_exact_minimiser(qdot, n, qdot_max):
     best = np.max(np.abs(qdot + s * n) / qdot_max)
     grid = np.linspace(-100, 100, 20001)
     brute = np.max(np.abs(qdot[None] + grid[:, None] * n[None]) / qdot_max, axis=1)
-    assert best <= brute.min() + 1e-9
+    assert best <= brute.min() + 1e-8 * (1 + best)  # joints moved by < 1e-9 of n count as idle
     # and no nearby s does better (the grid could miss a sharp minimum)
     for ds in (-1e-6, 1e-6):
-        assert best <= np.max(np.abs(qdot + (s + ds) * n) / qdot_max) + 1e-9
+        assert best <= np.max(np.abs(qdot + (s + ds) * n) / qdot_max) + 1e-8 * (1 + best)
 
 
 def test_null_space_speed_is_vectorised():
