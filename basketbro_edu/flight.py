@@ -10,8 +10,10 @@ rest:
 
 Free flight uses the exact constant-gravity update ``p += v dt + g dt^2 / 2``, ``v += g dt``; samples are
 evaluated in closed form from the last event, which is the same update without accumulated rounding. The
-report's explicit Euler (``p += v dt`` then ``v += g dt``) is ``integrator="euler"``: it falls short of the
-parabola by ``g t dt / 2`` at time ``t``.
+report's explicit Euler (``p += v dt`` then ``v += g dt``) is ``integrator="euler"``: stepping with the
+velocity of the start of each step, it stays ``G t dt / 2`` above the parabola at time ``t`` (summing the
+steps gives ``g dt^2 k (k - 1) / 2`` instead of ``g (k dt)^2 / 2``); events are then solved on its straight
+steps.
 
 Events are solved on the path between samples, not at samples:
 
@@ -52,6 +54,8 @@ MAX_CONTACTS = 100
 TIME_TOL = 1e-12
 #: Longest bracketing step when searching for a contact, s.
 MAX_STEP = 0.01
+#: Widening of the search bands, m: the contact distance lies strictly inside them.
+_BAND_PAD = 1e-3
 #: Subdivisions per refinement pass.
 _SECTIONS = 64
 #: Samples per band window in the batch clearance test.
@@ -163,8 +167,8 @@ def first_contact(p, v, a, windows, distance, reach):
         f, fp = _gap(p, v, a, ts, distance, reach)
         h = ts[1] - ts[0]
         if f[0] <= 0.0:
-            if ta == 0.0 and fp[0] < 0.0:
-                return 0.0, distance(p)[1]
+            if fp[0] < 0.0:
+                return float(ta), distance(_path(p, v, a, ta)[0])[1]
             positive = f > 0.0
             if not positive.any():
                 continue
@@ -181,7 +185,8 @@ def first_contact(p, v, a, windows, distance, reach):
 
 
 def _windows(z0, vz, az, lo, hi, t_end):
-    breaks, inside = band_pieces(z0, vz, az, lo, hi, t_end)
+    """The times in [0, t_end] with z in [lo, hi], widened by _BAND_PAD so a contact never sits on an end."""
+    breaks, inside = band_pieces(z0, vz, az, lo - _BAND_PAD, hi + _BAND_PAD, t_end)
     return [(float(breaks[k]), float(breaks[k + 1])) for k in np.flatnonzero(inside)]
 
 
@@ -423,10 +428,10 @@ def _clear_of(P, V, az, t_end, H, which):
     ring = H["rim_radius"][idx] + H["tube_radius"][idx]
     n, board = H["facing"][idx], H["backboard_center"][idx]
     checks = [
-        (band_pieces(p[:, 2], v[:, 2], a, zc - reach_rim, zc + reach_rim, t_end), reach_rim,
+        (band_pieces(p[:, 2], v[:, 2], a, zc - reach_rim - _BAND_PAD, zc + reach_rim + _BAND_PAD, t_end), reach_rim,
          lambda x: rim_distance(x, H["center"][idx, None, None], ring[:, None, None])[0]),
         (band_pieces(np.sum((p - board) * n, axis=1), np.sum(v * n, axis=1), np.sum(acc * n, axis=1),
-                     -BALL_RADIUS, BALL_RADIUS, t_end), np.full(len(idx), BALL_RADIUS),
+                     -BALL_RADIUS - _BAND_PAD, BALL_RADIUS + _BAND_PAD, t_end), np.full(len(idx), BALL_RADIUS),
          lambda x: board_distance(x, board[:, None, None], n[:, None, None], H["backboard_width"][idx, None, None],
                                   H["backboard_height"][idx, None, None])[0]),
     ]
