@@ -138,7 +138,8 @@ class MakeMap:
     lock_prismatic: bool
 
 
-def _progress(done, total, stream=sys.stderr, width=30):
+def _progress(done, total, width=30):
+    stream = sys.stderr
     filled = int(width * done / total)
     stream.write(f"\rmake map [{'#' * filled}{'-' * (width - filled)}] {done}/{total} hoops")
     if done == total:

@@ -1,0 +1,170 @@
+"""Whole shots: the issue's claims on thousands of random configurations (batched), ShotResult, make maps."""
+
+import numpy as np
+import pytest
+
+from basketbro_edu import court, ik
+from basketbro_edu.arm import Arm
+from basketbro_edu.planner import choose, entry_floor_of, execute, options, plan_shot
+from basketbro_edu.shot import MakeMap, make_map, simulate_shot
+
+MODES = [False, True]
+GENEROUS = [50.0, 50.0, 50.0, 50.0]
+
+
+def random_releases(arm, rng, n):
+    """Reachable release points above the shoulder's floor, away from the pan axis."""
+    reach = 1.9 if arm.lock_prismatic else 3.0
+    found = []
+    while len(found) < n:
+        p = np.array([*rng.uniform(-reach, reach, 2), rng.uniform(0.0, 0.8 * reach)])
+        if 0.3 < np.linalg.norm(p[:2]) and np.linalg.norm(p) < reach and ik.reachable(arm, p):
+            found.append(p)
+    return found
+
+
+def random_hoops(release, rng, n):
+    """Hoops 2.5 to 8 m away horizontally in any direction, rim 0.5 to 2.5 m above the shoulder."""
+    angle, distance = rng.uniform(-np.pi, np.pi, n), rng.uniform(2.5, 8.0, n)
+    return np.stack([release[0] + distance * np.cos(angle), release[1] + distance * np.sin(angle),
+                     rng.uniform(0.5, 2.5, n)], axis=1)
+
+
+def random_maps(arm, seed, releases=10, hoops=100, **kwargs):
+    """(release, hoops, MakeMap) for releases x hoops = 1,000 random configurations."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for release in random_releases(arm, rng, releases):
+        centres = random_hoops(release, rng, hoops)
+        out.append((release, centres, make_map(arm, release, centres, **kwargs)))
+    return out
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_with_generous_velocity_limits_every_shot_from_a_reachable_release_is_made(lock):
+    arm = Arm(lock_prismatic=lock, qdot_max=GENEROUS)
+    outcomes = np.concatenate([m.outcome for _, _, m in random_maps(arm, 10 + lock)])
+    assert outcomes.size == 1000
+    assert np.all(outcomes == "made"), np.unique(outcomes, return_counts=True)
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_with_default_limits_every_feasible_plan_is_made_and_the_rest_say_why(lock):
+    maps = random_maps(Arm(lock_prismatic=lock), 20 + lock)
+    feasible = np.concatenate([m.feasible for _, _, m in maps])
+    outcome = np.concatenate([m.outcome for _, _, m in maps])
+    reason = np.concatenate([m.reason for _, _, m in maps])
+    assert feasible.size == 1000 and feasible.any() and not feasible.all()
+    assert np.all(outcome[feasible] == "made")
+    assert np.all(reason[feasible] == "") and np.all(reason[~feasible] != "")
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_expected_outcome_equals_the_simulated_outcome(lock):
+    arm = Arm(lock_prismatic=lock)
+    rng = np.random.default_rng(30 + lock)
+    # the batched pipeline (make_map: fly_outcomes) against single shots (simulate_shot: fly), 1,000 cases
+    # in the maps and 40 single throws drawn from them, plus plan_shot against simulate_shot
+    for release, centres, result in random_maps(arm, 30 + lock):
+        for i in rng.choice(len(centres), 4, replace=False):
+            shot = simulate_shot(arm, release, centres[i])
+            assert shot.outcome == result.outcome[i] == shot.plan.expected_outcome
+            assert plan_shot(arm, release, centres[i]).expected_outcome == shot.outcome
+            assert shot.plan.feasible == result.feasible[i]
+
+
+@pytest.mark.parametrize("lock", MODES)
+@pytest.mark.parametrize("strategy", ["fixed", "planned"])
+def test_no_sample_of_a_clamped_shot_exceeds_a_limit(lock, strategy):
+    arm = Arm(lock_prismatic=lock, qdot_max=[2.0, 2.5, 2.0, 3.5])  # tight: many joints saturate
+    rng = np.random.default_rng(40 + lock)
+    opts = options(strategy=strategy)
+    saturated = 0
+    for release in random_releases(arm, rng, 5):
+        choice = choose(arm, release, random_hoops(release, rng, 200), opts, entry_floor_of(None))
+        tracked = execute(arm, opts, choice, record=True)[0]
+        assert np.all(np.abs(tracked.qdot) <= arm.qdot_max)
+        assert np.all((tracked.q >= arm.q_min) & (tracked.q <= arm.q_max))
+        saturated += tracked.saturated.any(axis=(1, 2)).sum()
+    assert saturated > 100  # the limits really bound
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_when_no_limit_binds_the_ball_leaves_with_v0(lock):
+    arm = Arm(lock_prismatic=lock, qdot_max=GENEROUS)
+    rng = np.random.default_rng(50 + lock)
+    opts = options()
+    for release in random_releases(arm, rng, 5):
+        choice = choose(arm, release, random_hoops(release, rng, 200), opts, entry_floor_of(None))
+        tracked, position, velocity, _, _ = execute(arm, opts, choice, record=False)
+        assert not tracked.saturated_in_segment.any()
+        np.testing.assert_allclose(velocity, choice.v0, atol=1e-9)
+        np.testing.assert_allclose(position, np.broadcast_to(release, position.shape), atol=1e-9)
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_a_shot_result_holds_the_whole_throw(lock):
+    arm = Arm(lock_prismatic=lock)
+    result = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    K = len(result.t)
+    assert result.q.shape == result.qdot.shape == result.saturated.shape == (K, 4)
+    assert result.tip.shape == result.ball_position.shape == result.ball_velocity.shape == (K, 3)
+    np.testing.assert_allclose(result.phase_times, [0.0, 3.0, 6.0, 9.0])
+    assert result.t_release == pytest.approx(6.0) and result.made and result.outcome == "made"
+    np.testing.assert_allclose(result.q[0], arm.home)
+    np.testing.assert_allclose(result.q[np.searchsorted(result.t, 9.0 - 1e-9):], np.tile(arm.home, (1, 1)),
+                               atol=1e-9)
+    kinds = [e.kind for e in result.events]
+    assert kinds[:2] == ["pickup", "release"] and kinds[-1] == "made"
+    states = list(dict.fromkeys(result.ball_state))
+    assert states[:3] == ["ground", "held", "free"]
+    held = result.ball_state == "held"
+    np.testing.assert_allclose(result.ball_position[held], result.tip[held])
+    ground = result.ball_position[result.ball_state == "ground"]
+    np.testing.assert_allclose(ground, np.broadcast_to(court.DEFAULT_PILE, ground.shape))
+    assert result.release_velocity_error < 1e-9 and result.diagnosis.startswith("Made")
+    assert result.plan.lock_prismatic == lock and result.tracking == "clamped"
+    np.testing.assert_array_equal(result.qdot_max, arm.qdot_max)
+
+
+def test_an_unreachable_release_keeps_the_arm_home_and_says_what_to_move():
+    arm = Arm(lock_prismatic=True)
+    result = simulate_shot(arm, [0.0, 0.0, 2.31], court.DEFAULT_HOOP)
+    assert result.outcome == "unreachable" and not result.made and result.events == ()
+    np.testing.assert_allclose(result.q, np.tile(arm.home, (len(result.t), 1)))
+    assert np.all(result.ball_state == "ground")
+    assert "move it closer" in result.diagnosis and "2.31" in result.diagnosis
+
+
+def test_make_map_is_a_frozen_record_and_reports_progress(capsys):
+    hoops = np.array([court.DEFAULT_HOOP, [40.0, 0.0, 1.55], court.DEFAULT_HOOP + [1.0, 1.0, 0.0]])
+    result = make_map(Arm(), court.DEFAULT_RELEASE, hoops, progress=True, chunk=2)
+    assert isinstance(result, MakeMap)
+    assert result.outcome.tolist() == ["made", "missed", "made"]
+    assert result.reason[1].startswith("needs") and result.peak_speed_ratio[1] > 1
+    assert result.release_speed.shape == (3,) and np.all(result.release_speed > 0)
+    assert "3/3 hoops" in capsys.readouterr().err
+    with pytest.raises(AttributeError):
+        result.outcome = None
+    unreachable = make_map(Arm(lock_prismatic=True), [0.0, 0.0, 2.5], hoops)
+    assert np.all(unreachable.outcome == "unreachable") and np.all(np.isnan(unreachable.release_speed))
+
+
+def test_the_secondary_pull_toward_home_and_quintic_splines_still_score():
+    arm = Arm()
+    for kwargs in (dict(secondary="home"), dict(spline="quintic"), dict(strategy="clean_entry", secondary="home")):
+        result = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, **kwargs)
+        assert result.outcome == result.plan.expected_outcome
+    home = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, secondary="home")
+    plain = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    span = arm.q_max - arm.q_min
+    assert np.max(np.abs(home.q_rel - arm.home) / span) <= np.max(np.abs(plain.q_rel - arm.home) / span)
+
+
+@pytest.mark.parametrize("kwargs, name", [(dict(progress="yes"), "progress"), (dict(chunk=0), "chunk"),
+                                          (dict(hoops=[[1.0, 2.0]]), "hoops")])
+def test_make_map_rejects_bad_arguments_by_name(kwargs, name):
+    arguments = dict(hoops=[court.DEFAULT_HOOP])
+    arguments.update(kwargs)
+    with pytest.raises(ValueError, match=name):
+        make_map(Arm(), court.DEFAULT_RELEASE, arguments.pop("hoops"), **arguments)
