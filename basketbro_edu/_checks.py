@@ -17,7 +17,7 @@ def _as_float_array(value, name: str, expected: str) -> np.ndarray:
     if isinstance(value, (str, bytes)) or value is None:
         raise ValueError(f"{name} must be {expected}, got {value!r}")
     try:
-        array = np.asarray(value, dtype=np.float64)
+        array = np.array(value, dtype=np.float64)  # a copy: callers may keep and freeze it
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be {expected}, got {value!r}") from None
     return array
