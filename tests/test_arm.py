@@ -163,3 +163,10 @@ def test_bad_joint_vectors_are_rejected_by_name(method, bad):
 def test_bad_arm_parameters_are_rejected_by_name(kwargs, name):
     with pytest.raises(ValueError, match=rf"^{name}"):
         Arm(**kwargs)
+
+
+def test_limits_taken_from_another_arm_are_copied_not_shared():
+    free = Arm()
+    locked = Arm(lock_prismatic=True, q_min=free.q_min, q_max=free.q_max)
+    assert locked.q_max[2] == 0.0
+    assert free.q_max[2] == 3.0
