@@ -126,12 +126,32 @@ def _gap(p, v, a, t, distance, reach):
 
 
 def _refine(p, v, a, ta, tb, distance, reach):
-    """Last time before contact, to TIME_TOL, given f(ta) > 0 >= f(tb)."""
-    while tb - ta > TIME_TOL:
-        ts = np.linspace(ta, tb, _SECTIONS + 1)
-        f, _ = _gap(p, v, a, ts, distance, reach)
-        j = int(np.argmax(f[1:] <= 0.0)) + 1
-        ta, tb = ts[j - 1], ts[j]
+    """Last time before contact, given f(ta) > 0 >= f(tb), to TIME_TOL.
+
+    Safeguarded Newton (bisection whenever a step would leave the bracket), then one step back to the
+    clear side of the root.
+    """
+    def gap(t):
+        f, fp = _gap(p, v, a, [t], distance, reach)
+        return float(f[0]), float(fp[0])
+
+    t, (f, fp) = ta, gap(ta)
+    for _ in range(100):
+        step = -f / fp if fp != 0.0 else math.inf
+        if abs(step) <= 0.1 * TIME_TOL:  # Newton has converged at t
+            if f > 0.0:
+                return float(t)
+            back = t - TIME_TOL
+            return float(back) if back > ta and gap(back)[0] > 0.0 else float(ta)
+        t_new = t + step if ta < t + step < tb else 0.5 * (ta + tb)
+        f_new, fp_new = gap(t_new)
+        if f_new > 0.0:
+            ta = t_new
+        else:
+            tb = t_new
+        if tb - ta <= TIME_TOL:
+            break
+        t, f, fp = t_new, f_new, fp_new
     return float(ta)
 
 
