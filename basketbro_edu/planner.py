@@ -63,8 +63,8 @@ THROW_TIME = 0.25
 FOLLOW_THROUGH = 0.25
 #: How many flight times across the clean-entry interval and extensions across the prismatic interval the
 #: "planned" strategy tries (plus the least-speed clean flight time itself).
-FLIGHT_TIME_SAMPLES = 6
-D_SAMPLES = 7
+FLIGHT_TIME_SAMPLES = 4
+D_SAMPLES = 5
 #: A release configuration whose smallest singular value of J is below this (m/rad) counts as singular.
 SINGULAR_SIGMA = 1e-6
 #: The tip must come within this distance of the pile (m) to pick the ball up.
@@ -163,15 +163,17 @@ def null_space_speed(qdot, n, qdot_max):
     moving = np.abs(n) > 1e-9 * np.max(np.abs(n), axis=-1, keepdims=True)
     r = np.where(moving, -qdot / np.where(moving, n, 1.0), 0.0)
     best_value = np.zeros(qdot.shape[:-1])
-    candidates = []
+    pair_point = np.zeros(qdot.shape[:-1])
     for i in range(qdot.shape[-1]):
         for j in range(i + 1, qdot.shape[-1]):
             wi, wj = w[..., i], w[..., j]
             both = moving[..., i] & moving[..., j]
             total = np.where(both, wi + wj, 1.0)
             value = np.where(both, wi * wj * np.abs(r[..., i] - r[..., j]) / total, 0.0)
-            best_value = np.maximum(best_value, value)
-            candidates.append(np.where(both, (wi * r[..., i] + wj * r[..., j]) / total, 0.0))
+            better = value > best_value
+            best_value = np.where(better, value, best_value)
+            pair_point = np.where(better, (wi * r[..., i] + wj * r[..., j]) / total, pair_point)
+    candidates = [pair_point]
     # Every moving joint's interval |s - r_i| <= value / w_i holds the optimum; the middle of their
     # intersection covers a flat optimum (a nearly idle joint), the pairs' points the usual sharp one.
     reach = np.where(moving, best_value[..., None] / np.where(moving, w, 1.0), np.inf)
