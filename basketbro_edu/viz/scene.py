@@ -531,6 +531,33 @@ class Scene:
 
     show_shot = animate
 
+    def animate_path(self, q, *, fps=2.0, play=True, repetitions=1):
+        """Play a joint path, one frame per row of q (K, 4): Newton iterates, a null-space sweep, a branch tour.
+
+        Frame k poses the arm at q[k] (rad, rad, m, rad), ``fps`` frames per second (default 2, slow enough
+        to follow IK iterates one by one); the ball stays where it is. Returns the scene.
+
+        >>> scene = Scene(backend="static").animate_path([[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]])
+        >>> animation = [c for c in scene.window.commands if c["type"] == "set_animation"][-1]
+        >>> elbow = next(a["clip"] for a in animation["animations"] if a["path"].endswith("tilt/elbow"))
+        >>> elbow["fps"], [key["time"] for key in elbow["tracks"][0]["keys"]]   # frames 0 and 1 at 2 fps
+        (2.0, [0, 1])
+        >>> float(elbow["tracks"][0]["keys"][-1]["value"][0])   # the elbow sits at 1 + d = 2 m along the upper arm
+        2.0
+        """
+        from .._checks import as_batch
+
+        Q, _ = as_batch(q, "q", 4, "joint path (K, 4) of (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
+        fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
+        self.set_configuration(Q[0])
+        animation = self._animation.Animation(default_framerate=fps)
+        for k, q_k in enumerate(Q):
+            with animation.at_frame(self.vis, k) as frame:
+                for path, T in joint_transforms(q_k).items():
+                    frame[f"basketbro/arm/{path}"].set_transform(T)
+        self.vis.set_animation(animation, play=play, repetitions=repetitions)
+        return self
+
     # -- output ----------------------------------------------------------------------------------
 
     def html(self) -> str:
