@@ -109,13 +109,12 @@ def rim_distance(points, center, ring_radius):
     """
     rel = np.asarray(points, dtype=np.float64) - center
     rho = np.hypot(rel[..., 0], rel[..., 1])
-    on_axis = rho == 0.0
-    if np.any(on_axis):
-        rel = rel.copy()
-        rel[on_axis, 0] = 1e-300  # on the axis take the circle point toward +x
-        rho = np.where(on_axis, 1e-300, rho)
-    shrink = 1.0 - np.asarray(ring_radius) / rho
-    offset = rel * np.stack([shrink, shrink, np.ones_like(shrink)], axis=-1)
+    on_axis = rho < 1e-12  # there take the circle point toward +x
+    safe = np.where(on_axis, 1.0, rho)
+    ux = np.where(on_axis, 1.0, rel[..., 0] / safe)
+    uy = np.where(on_axis, 0.0, rel[..., 1] / safe)
+    radius = np.asarray(ring_radius)
+    offset = np.stack([rel[..., 0] - radius * ux, rel[..., 1] - radius * uy, rel[..., 2]], axis=-1)
     distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
     return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
 
