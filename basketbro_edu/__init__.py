@@ -36,6 +36,7 @@ _EXPORTS = {
     "CLEAN_ENTRY_ANGLE": "ballistics",
     "Hoop": "hoop",
     "fly": "flight",
+    "fly_outcomes": "flight",
     "plan_shot": "planner",
     "simulate_shot": "shot",
     "make_map": "shot",
