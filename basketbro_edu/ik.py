@@ -160,7 +160,10 @@ class SolutionFamily:
 
 
 class _Limits:
-    """Per-arm constants for wrapping joint vectors into the limits, built once per arm (see ``_limits``)."""
+    """Per-arm constants for wrapping joint vectors into the limits, built once per arm (see ``_limits``).
+
+    The solvers look them up once per call, so the iteration does no per-step work on the limits.
+    """
 
     def __init__(self, arm):
         self.q_min, self.q_max = arm.q_min, arm.q_max
@@ -170,6 +173,10 @@ class _Limits:
         self.period = np.array([_TWO_PI, _TWO_PI, np.inf, _TWO_PI])
         self.floor = np.array([-np.inf, -np.inf, arm.q_min[2], -np.inf])
         self.ceiling = arm.q_max.copy()
+        # The extension's limits (m) and the shell of reachable distances d_min <= |p| <= d_max + 2 (part 1).
+        self.d_min, self.d_max = float(arm.q_min[2]), float(arm.q_max[2])
+        self.rho_min = UPPER_ARM + self.d_min - LOWER_ARM
+        self.rho_max = UPPER_ARM + self.d_max + LOWER_ARM
 
 
 _LIMITS = weakref.WeakKeyDictionary()
@@ -182,10 +189,11 @@ def _limits(arm):
     return cached
 
 
-def _wrap(arm, Q):
+def _wrap(arm, Q, L=None):
     """Joint vectors (N, 4) brought inside the limits: revolute joints wrapped into [q_min, q_min + 2 pi)
-    (for ranges narrower than a full turn, then clamped to the circularly nearer limit); d clamped."""
-    L = _limits(arm)
+    (for ranges narrower than a full turn, then clamped to the circularly nearer limit); d clamped.
+    ``L`` is ``_limits(arm)`` when the caller has it already."""
+    L = _limits(arm) if L is None else L
     W = L.origin + (np.maximum(Q, L.floor) - L.origin) % L.period
     if L.full_turns:
         return np.minimum(W, L.ceiling)
@@ -197,7 +205,8 @@ def _d_interval(arm, rho):
     """Extensions d (m) that reach distance rho: |a - 1| <= rho <= a + 1 with a = 1 + d, i.e. rho - 2 <= d <= rho."""
     lo = rho - UPPER_ARM - LOWER_ARM
     hi = rho + LOWER_ARM - UPPER_ARM
-    return np.maximum(arm.q_min[2], lo), np.minimum(arm.q_max[2], hi)
+    L = _limits(arm)
+    return np.maximum(lo, L.d_min), np.minimum(hi, L.d_max)
 
 
 # Branch k = 0..3 (see _BRANCH_LABELS): pan + FLIP_PAN, tilt = FLIP_TILT + SIGN_PHI phi + SIGN_BETA beta,
@@ -217,7 +226,7 @@ def _branch_angles(arm, P, d):
     one column per branch in the order of ``_BRANCH_LABELS``, and ``valid`` (N, 4), False for a branch outside
     revolute limits narrower than a full turn.
     """
-    x, y, z = P.T
+    x, y, z = P[:, 0], P[:, 1], P[:, 2]
     h = np.hypot(x, y)
     a = UPPER_ARM + d
     # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
@@ -226,12 +235,15 @@ def _branch_angles(arm, P, d):
     elbow = np.arccos(cos_elbow)
     beta = np.arctan2(LOWER_ARM * np.sin(elbow), a + LOWER_ARM * cos_elbow)
     phi = np.arctan2(z, h)
-    pan = np.where(h > 0.0, np.arctan2(y, x), arm.home[0])  # on the pan axis any pan works: use home's
-    lo = arm.q_min
+    pan = np.arctan2(y, x)
+    if np.count_nonzero(h) < h.size:  # on the pan axis any pan works: use home's
+        pan[h == 0.0] = arm.home[0]
+    L = _limits(arm)
+    lo = L.q_min
     pan_b = lo[0] + (pan[:, None] + _FLIP_PAN - lo[0]) % _TWO_PI
     tilt_b = lo[1] + (_FLIP_TILT + _SIGN_PHI * phi[:, None] + _SIGN_BETA * beta[:, None] - lo[1]) % _TWO_PI
     elbow_b = lo[3] + (_SIGN_ELBOW * elbow[:, None] - lo[3]) % _TWO_PI
-    if _limits(arm).full_turns:
+    if L.full_turns:
         return pan_b, tilt_b, elbow_b, None
     hi = arm.q_max + 1e-12
     return pan_b, tilt_b, elbow_b, (pan_b <= hi[0]) & (tilt_b <= hi[1]) & (elbow_b <= hi[3])
@@ -240,22 +252,25 @@ def _branch_angles(arm, P, d):
 def _nearest_solution(arm, P, Q0, rho):
     """The closed-form solution nearest Q0 for each target (N, 3): ``(q (N, 4), found (N,))``.
 
+    ``found`` is None when every row has a solution (revolute limits of a full turn).
+
     d is Q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
     if shorter) inside an end where the arm would be straight or folded; among the branches the one nearest
     Q0 on the circle (largest sum of cos(q_i - q0_i) over pan, tilt, elbow) wins. For revolute limits
     narrower than a full turn, ``D_GRID`` more extensions across the interval are tried too.
     """
     n = P.shape[0]
+    L = _limits(arm)
     if arm.lock_prismatic:
         candidates = [np.zeros(n)]
     else:
         lo, hi = _d_interval(arm, rho)
-        margin = np.minimum(END_MARGIN, 0.25 * (hi - lo))
+        margin = np.minimum(0.25 * (hi - lo), END_MARGIN)
         # Away from the straight end (d = rho - 2) and the folded end (d = rho), not from the limits.
-        lo_seed = np.maximum(arm.q_min[2], rho - (UPPER_ARM + LOWER_ARM) + margin)
-        hi_seed = np.minimum(arm.q_max[2], rho + (LOWER_ARM - UPPER_ARM) - margin)
+        lo_seed = np.maximum(rho - (UPPER_ARM + LOWER_ARM) + margin, L.d_min)
+        hi_seed = np.minimum(rho + (LOWER_ARM - UPPER_ARM) - margin, L.d_max)
         candidates = [np.minimum(np.maximum(Q0[:, 2], lo_seed), hi_seed)]
-        if not _limits(arm).full_turns:
+        if not L.full_turns:
             candidates += [lo + (hi - lo) * s for s in np.linspace(0.0, 1.0, D_GRID)]
     rows = np.arange(n)
     best_q, best_score = None, None
@@ -268,7 +283,7 @@ def _nearest_solution(arm, P, Q0, rho):
         q = np.empty((n, 4))
         q[:, 0], q[:, 1], q[:, 2], q[:, 3] = pan_b[rows, k], tilt_b[rows, k], d, elbow_b[rows, k]
         if valid is None:  # full-turn limits: one candidate d, every branch valid
-            return q, np.ones(n, dtype=bool)
+            return q, None
         score = score[rows, k]
         if best_q is None:
             best_q, best_score = q, score
@@ -280,9 +295,10 @@ def _nearest_solution(arm, P, Q0, rho):
 
 def _reachable_rows(arm, P):
     """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
+    L = _limits(arm)
     rho = np.sqrt((P * P).sum(axis=1))
-    inside = (rho >= UPPER_ARM + arm.q_min[2] - LOWER_ARM) & (rho <= UPPER_ARM + arm.q_max[2] + LOWER_ARM)
-    if not _limits(arm).full_turns and inside.any():
+    inside = (rho >= L.rho_min) & (rho <= L.rho_max)
+    if not L.full_turns and np.count_nonzero(inside):
         k = np.flatnonzero(inside)
         inside[k] = _nearest_solution(arm, P[k], np.tile(arm.home, (k.size, 1)), rho[k])[1]
     return inside, rho
@@ -341,14 +357,14 @@ def _tip_error(Q, P):
     Returns the pieces the step needs: sines and cosines, the reach r and height z of the tip, and the
     error (radial, sideways, vertical) in m, with its norm.
     """
-    pan, tilt, d, elbow = Q.T
+    pan, tilt, d, elbow = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
     a = UPPER_ARM + d
     c_pan, s_pan = np.cos(pan), np.sin(pan)
     c_t, s_t = np.cos(tilt), np.sin(tilt)
     c_te, s_te = np.cos(tilt + elbow), np.sin(tilt + elbow)
     r = a * c_t + LOWER_ARM * c_te
     z = a * s_t + LOWER_ARM * s_te
-    x, y, pz = P.T
+    x, y, pz = P[:, 0], P[:, 1], P[:, 2]
     e_rad = c_pan * x + s_pan * y - r
     e_side = c_pan * y - s_pan * x
     e_z = pz - z
@@ -359,49 +375,58 @@ def _tip_error(Q, P):
 def _plane_step(parts, e_rad, e_z, w_d, lam2):
     """The in-plane part of J_a^T (J_a J_a^T + lam2 I)^-1 e for (tilt, d, elbow).
 
-    In the plane J is B = [[-z, cos t, -sin(t+e)], [r, sin t, cos(t+e)]]; ``w_d`` (0 or 1 per row) drops the d
+    In the plane J is B = [[-z, cos t, -l sin(t+e)], [r, sin t, l cos(t+e)]]; ``w_d`` (0.0 or 1.0) drops the d
     column when d is locked or frozen at a limit. Returns (dtilt, dd, delbow, det) with det = det(B B^T + lam2).
     """
     a, c_t, s_t, c_te, s_te, r, z = parts
     l = LOWER_ARM
-    m11 = z * z + w_d * c_t * c_t + l * l * s_te * s_te + lam2
-    m12 = -z * r + w_d * c_t * s_t - l * l * s_te * c_te
-    m22 = r * r + w_d * s_t * s_t + l * l * c_te * c_te + lam2
+    minus_z = -z
+    wc, ws = w_d * c_t, w_d * s_t  # the d column, (cos t, sin t), or 0
+    ls, lc = (l * l) * s_te, (l * l) * c_te
+    # M = B B^T (+ lam2 I), a symmetric 2 x 2 per row.
+    m11 = z * z + wc * c_t + ls * s_te
+    m12 = minus_z * r + wc * s_t - ls * c_te
+    m22 = r * r + ws * s_t + lc * c_te
+    if lam2:
+        m11 += lam2
+        m22 += lam2
     det = m11 * m22 - m12 * m12
-    safe = np.where(det > 0.0, det, 1.0)
+    safe = det + (det <= 0.0)  # det, or 1 where J is singular (the caller reports those rows)
     y1 = (m22 * e_rad - m12 * e_z) / safe
     y2 = (m11 * e_z - m12 * e_rad) / safe
-    return -z * y1 + r * y2, w_d * (c_t * y1 + s_t * y2), l * (-s_te * y1 + c_te * y2), det
+    return minus_z * y1 + r * y2, wc * y1 + ws * y2, l * (-s_te * y1 + c_te * y2), det
 
 
-def _step(arm, Q, parts, error, lam2):
+def _step(arm, Q, parts, error, lam2, L):
     """One Newton (lam2 = 0) or damped-least-squares step for every row of Q (N, 4).
 
-    Returns ``(dq (N, 4), singular (N,))``. J is block diagonal in the arm's frame: pan alone moves the tip
-    sideways (lever arm r), the other joints move it in the plane, so J_a^+ e is e_side / r for pan and a
-    2 x 2 solve in the plane (``_plane_step``). If the step would push d past a limit, d moves to the limit
-    and the other joints solve for what is left (d frozen, like the locked arm).
+    Returns ``(dq (N, 4), singular (N,) or None)`` (None for damped least squares, which never is).
+    J is block diagonal in the arm's frame: pan alone moves the tip sideways (lever arm r), the other joints
+    move it in the plane, so J_a^+ e is e_side / r for pan and a 2 x 2 solve in the plane (``_plane_step``).
+    If the step would push d past a limit, d moves to the limit and the other joints solve for what is left
+    (d frozen, like the locked arm). ``L`` is ``_limits(arm)``.
     """
     e_rad, e_side, e_z = error
     r = parts[5]
     n = Q.shape[0]
-    w_d = np.zeros(n) if arm.lock_prismatic else np.ones(n)
-    dtilt, dd, delbow, det = _plane_step(parts, e_rad, e_z, w_d, lam2)
+    dtilt, dd, delbow, det = _plane_step(parts, e_rad, e_z, 0.0 if arm.lock_prismatic else 1.0, lam2)
     dq = np.empty((n, 4))
-    dq[:, 0] = r * e_side / np.where(r * r + lam2 > 0.0, r * r + lam2, 1.0)
+    lever = r * r + lam2 if lam2 else r * r
+    dq[:, 0] = r * e_side / (lever + (lever <= 0.0))  # 0 on the pan axis (r = 0), where pan does not move the tip
     dq[:, 1], dq[:, 2], dq[:, 3] = dtilt, dd, delbow
-    singular = (np.abs(r) < SINGULAR_TOL) | (det < SINGULAR_TOL**2) if lam2 == 0.0 else np.zeros(n, bool)
+    singular = (np.abs(r) < SINGULAR_TOL) | (det < SINGULAR_TOL**2) if lam2 == 0.0 else None
     if not arm.lock_prismatic:
         d_new = Q[:, 2] + dd
-        out = (d_new < arm.q_min[2]) | (d_new > arm.q_max[2])
-        if out.any():
-            k = np.flatnonzero(out)
-            sub = tuple(v[k] for v in parts)
-            dd_k = np.clip(d_new[k], arm.q_min[2], arm.q_max[2]) - Q[k, 2]
+        out = (d_new < L.d_min) | (d_new > L.d_max)
+        n_out = np.count_nonzero(out)
+        if n_out:
+            k = slice(None) if n_out == n else np.flatnonzero(out)
+            sub = parts if n_out == n else tuple(v[k] for v in parts)
+            dd_k = np.minimum(np.maximum(d_new[k], L.d_min), L.d_max) - Q[k, 2]
             # What is left once d has moved to its limit: e - J_d dd, J_d = (cos t, sin t) in the plane.
-            rest = _plane_step(sub, e_rad[k] - sub[1] * dd_k, e_z[k] - sub[2] * dd_k, np.zeros(k.size), lam2)
+            rest = _plane_step(sub, e_rad[k] - sub[1] * dd_k, e_z[k] - sub[2] * dd_k, 0.0, lam2)
             dq[k, 1], dq[k, 2], dq[k, 3] = rest[0], dd_k, rest[2]
-            if lam2 == 0.0:
+            if singular is not None:
                 singular[k] |= rest[3] < SINGULAR_TOL**2
     return dq, singular
 
@@ -436,68 +461,77 @@ def _secondary_step(arm, q, dq, secondary):
     return s
 
 
+# Reason codes inside the iteration: indices into REASONS, turned into strings once at the end.
+_CONVERGED, _UNREACHABLE, _SINGULAR, _MAX_ITERATIONS = range(len(REASONS))
+_REASON_NAMES = np.array(REASONS)
+
+
 def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=False):
     """Newton / DLS for all rows of P (N, 3) from Q (N, 4). Returns q, error, iterations, reason, iterates.
 
+    ``reason`` holds codes, indices into ``REASONS``; ``iterates`` (with ``record``, for N = 1) the path.
     A row stops when its error is below tol (and, with a secondary task, its null-space step too), when it
     hits a singular Jacobian (Newton only) or at max_iter. With ``restart`` a row that is singular or has not
     converged after half the budget jumps once to the closed-form solution nearest its start (one iteration).
+    Every row still running at pass k has taken k steps, so a row stopping there has ``iterations = k``;
+    the loop works on the running rows only and writes a row back when it stops.
     """
     n = P.shape[0]
-    if secondary is None:
-        # Newton's first check, done once here: a closed-form start is usually already within tol.
-        norm = _tip_error(Q, P)[2]
-        if norm.max() < tol:
-            Q = Q.copy()
-            return Q, norm, np.zeros(n, dtype=np.int64), np.full(n, "converged", dtype="<U14"), Q[:1].copy()
+    parts, e, norm = _tip_error(Q, P)
     Q = Q.copy()
-    start = Q.copy()
+    if secondary is None and np.count_nonzero(norm < tol) == n:
+        # A closed-form start is usually already within tol: one fk evaluation and done.
+        return Q, norm, np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int8), Q[:1].copy()
+    L = _limits(arm)
+    error = norm.copy()
     iterations = np.zeros(n, dtype=np.int64)
-    error = np.zeros(n)
-    reason = np.full(n, "max_iterations", dtype="<U14")
-    restarted = np.zeros(n, dtype=bool)
-    rows = np.arange(n)
-    path = [Q[0].copy()] if record else None
+    reason = np.full(n, _MAX_ITERATIONS, dtype=np.int8)
+    path = np.empty((max_iter + 1, 4)) if record else None
+    # The running rows: their indices into the outputs, their targets, iterates, starts, whether restarted.
+    rows, P_run, Q_run, start, restarted = np.arange(n), P, Q.copy(), Q.copy(), np.zeros(n, dtype=bool)
     for k in range(max_iter + 1):
-        parts, e, norm = _tip_error(Q[rows], P[rows])
-        error[rows] = norm
-        tip_done = norm < tol
-        done = tip_done.copy()
-        dq = None
-        if k < max_iter:
-            dq, singular = _step(arm, Q[rows], parts, e, lam2)
-            if secondary is not None and k < max_iter - SETTLE_ITERATIONS:
-                s = _secondary_step(arm, Q[rows[0]], dq[0], secondary)
-                done &= np.sqrt(s @ s) < tol
-                dq[0] += s
-            singular &= ~done
-        else:
-            singular = np.zeros(rows.size, dtype=bool)
-        reason[rows[done]] = "converged"
-        stop = done.copy()
+        if record:
+            path[k] = Q_run[0]
+        if k:
+            parts, e, norm = _tip_error(Q_run, P_run)
+        done = tip_done = norm < tol
         if k == max_iter:
-            stop[:] = True
-        elif restart:
-            jump = ~tip_done & ~restarted[rows] & (singular | (k + 1 >= max_iter // 2))
-            if jump.any():
-                j = rows[jump]
-                rho = np.sqrt(np.einsum("ij,ij->i", P[j], P[j]))
-                Q[j] = _nearest_solution(arm, P[j], start[j], rho)[0]
-                restarted[j] = True
-                dq[jump] = 0.0
-                singular = singular & ~jump
-        reason[rows[singular]] = "singular"
-        stop |= singular
-        if dq is not None:
-            move = rows[~stop]
-            Q[move] = _wrap(arm, Q[move] + dq[~stop])
-            iterations[move] += 1
-            if record and move.size:
-                path.append(Q[0].copy())
-        rows = rows[~stop]
-        if rows.size == 0:
-            break
-    return Q, error, iterations, reason, (np.array(path) if record else None)
+            stop, singular, dq = np.ones(rows.size, dtype=bool), None, None
+        else:
+            dq, singular = _step(arm, Q_run, parts, e, lam2, L)
+            if secondary is not None and k < max_iter - SETTLE_ITERATIONS:
+                s = _secondary_step(arm, Q_run[0], dq[0], secondary)
+                done = tip_done & (np.sqrt(s @ s) < tol)
+                dq[0] += s
+            if singular is not None:
+                singular &= ~done
+            if restart and (k + 1 >= max_iter // 2 or (singular is not None and np.count_nonzero(singular))):
+                jump = ~tip_done & ~restarted
+                if k + 1 < max_iter // 2:
+                    jump &= singular
+                if np.count_nonzero(jump):
+                    j = np.flatnonzero(jump)
+                    rho = np.sqrt(np.einsum("ij,ij->i", P_run[j], P_run[j]))
+                    Q_run[j] = _nearest_solution(arm, P_run[j], start[j], rho)[0]
+                    restarted[j] = True
+                    dq[j] = 0.0
+                    singular = singular & ~jump if singular is not None else None
+            stop = done | singular if singular is not None else done
+        n_stop = np.count_nonzero(stop)
+        if n_stop:
+            i = rows[stop]
+            Q[i], error[i], iterations[i] = Q_run[stop], norm[stop], k
+            code = np.where(done[stop], _CONVERGED, _MAX_ITERATIONS)
+            if singular is not None:
+                code[singular[stop]] = _SINGULAR
+            reason[i] = code
+            if n_stop == rows.size:
+                break
+            keep = ~stop
+            rows, P_run, Q_run, start, restarted = rows[keep], P_run[keep], Q_run[keep], start[keep], restarted[keep]
+            dq = dq[keep]
+        Q_run = _wrap(arm, Q_run + dq, L)
+    return Q, error, iterations, reason, (path[: iterations[0] + 1].copy() if record else None)
 
 
 # -- the public solvers ---------------------------------------------------------------------------------------
@@ -523,9 +557,10 @@ def _start(arm, P, q0, rho, start, reach):
         elif Q0.shape[0] != P.shape[0]:
             raise ValueError(f"q0 must be a (4,) or (N, 4) joint vector with N = {P.shape[0]}, got {Q0.shape}")
         Q0 = _wrap(arm, Q0)
-    if start == "q0" or not reach.any():
+    n_reach = np.count_nonzero(reach)
+    if start == "q0" or n_reach == 0:
         return Q0, Q0
-    if reach.all():
+    if n_reach == reach.size:
         return _nearest_solution(arm, P, Q0, rho)[0], Q0
     seeded = Q0.copy()
     seeded[reach] = _nearest_solution(arm, P[reach], Q0[reach], rho[reach])[0]
@@ -575,7 +610,8 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
         return IKResult(q, False, 0, error, "unreachable", q[None].copy())
     Q, error, iterations, reason, path = _iterate(arm, P, Q, lam2=lam2, tol=tol, max_iter=max_iter,
                                                   restart=restart, secondary=secondary, record=True)
-    return IKResult(Q[0], bool(reason[0] == "converged"), int(iterations[0]), float(error[0]), str(reason[0]), path)
+    code = int(reason[0])
+    return IKResult(Q[0], code == _CONVERGED, int(iterations[0]), float(error[0]), REASONS[code], path)
 
 
 def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form",
@@ -595,14 +631,17 @@ def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100
     reach, rho = _reachable_rows(arm, P)
     Q = _start(arm, P, q0, rho, start, reach)[0].copy()
     n = P.shape[0]
-    error = np.linalg.norm(arm.fk(Q) - P, axis=-1) if n else np.zeros(0)
+    error = np.zeros(n)
     iterations = np.zeros(n, dtype=np.int64)
-    reason = np.full(n, "unreachable", dtype="<U14")
-    if reach.any():
+    reason = np.full(n, _UNREACHABLE, dtype=np.int8)
+    out = np.flatnonzero(~reach)
+    if out.size:
+        error[out] = np.linalg.norm(arm.fk(Q[out]) - P[out], axis=-1)
+    if out.size < n:
         k = np.flatnonzero(reach)
         Q[k], error[k], iterations[k], reason[k], _ = _iterate(arm, P[k], Q[k], lam2=lam2, tol=tol,
                                                                max_iter=max_iter, restart=restart)
-    return IKBatch(Q, reason == "converged", error, iterations, reason)
+    return IKBatch(Q, reason == _CONVERGED, error, iterations, _REASON_NAMES[reason])
 
 
 # -- redundancy: the null space and secondary tasks -------------------------------------------------------------
