@@ -581,8 +581,10 @@ class Scene:
         """
         from IPython.display import HTML, IFrame
 
+        # Shown as HTML: an IFrame's text/plain repr carries its memory address ("at 0x..."), which a saved
+        # notebook must not.
         if self.backend == "live":
-            return IFrame(self.vis.url(), width="100%", height=height)
+            return HTML(IFrame(self.vis.url(), width="100%", height=height)._repr_html_())
         if inline is None:
             inline = "google.colab" in sys.modules
         if inline:
@@ -595,7 +597,7 @@ class Scene:
                 self._page = output_page(f"scene{Scene._pages_written}")
             path = self._page
         path = self.save(path)
-        return IFrame(path.as_posix(), width="100%", height=height)
+        return HTML(IFrame(path.as_posix(), width="100%", height=height)._repr_html_())
 
     def _ipython_display_(self):
         from IPython.display import display
