@@ -138,7 +138,8 @@ class SolutionFamily:
         if not lo - 1e-12 <= d <= hi + 1e-12:
             raise ValueError(f"d must lie in the interval that reaches the target, [{lo}, {hi}] m, got {d!r}")
         d = min(max(d, lo), hi)
-        pan_b, tilt_b, elbow_b, valid = _branch_angles(self.arm, self.target[None], np.array([d]))
+        branches, valid = _branch_angles(self.arm, self.target[None], np.array([d]))
+        pan_b, tilt_b, elbow_b = branches[:, 0], branches[:, 1], branches[:, 2]
         keep = [k for k in range(4) if valid is None or valid[0, k]]
         # Elbow straight or folded: "up" coincides with "down" (and their flips with each other).
         twin = np.pi - (np.pi - np.array([tilt_b[0, 0] - tilt_b[0, 1], elbow_b[0, 0] - elbow_b[0, 1]])) % _TWO_PI
@@ -177,6 +178,9 @@ class _Limits:
         self.d_min, self.d_max = float(arm.q_min[2]), float(arm.q_max[2])
         self.rho_min = UPPER_ARM + self.d_min - LOWER_ARM
         self.rho_max = UPPER_ARM + self.d_max + LOWER_ARM
+        # Limits of (pan, tilt, elbow) as (3, 1) columns, to broadcast over the four closed-form branches.
+        self.branch_min = arm.q_min[_REVOLUTE, None]
+        self.branch_max = arm.q_max[_REVOLUTE, None] + 1e-12
 
 
 _LIMITS = weakref.WeakKeyDictionary()
@@ -222,9 +226,9 @@ _ONE, _MINUS_ONE = np.float64(1.0), np.float64(-1.0)
 def _branch_angles(arm, P, d):
     """The four closed-form branches for targets P (N, 3) at extensions d (N,) (module docstring, part 2).
 
-    Returns ``(pan, tilt, elbow, valid)``: three (N, 4) arrays of angles wrapped into [q_min, q_min + 2 pi),
-    one column per branch in the order of ``_BRANCH_LABELS``, and ``valid`` (N, 4), False for a branch outside
-    revolute limits narrower than a full turn.
+    Returns ``(branches, valid)``: ``branches`` (N, 3, 4) holds pan, tilt and elbow (axis 1) wrapped into
+    [q_min, q_min + 2 pi), one column per branch in the order of ``_BRANCH_LABELS``; ``valid`` (N, 4) is False
+    for a branch outside revolute limits narrower than a full turn (None when every branch is inside).
     """
     x, y, z = P[:, 0], P[:, 1], P[:, 2]
     h = np.hypot(x, y)
@@ -239,14 +243,15 @@ def _branch_angles(arm, P, d):
     if np.count_nonzero(h) < h.size:  # on the pan axis any pan works: use home's
         pan[h == 0.0] = arm.home[0]
     L = _limits(arm)
-    lo = L.q_min
-    pan_b = lo[0] + (pan[:, None] + _FLIP_PAN - lo[0]) % _TWO_PI
-    tilt_b = lo[1] + (_FLIP_TILT + _SIGN_PHI * phi[:, None] + _SIGN_BETA * beta[:, None] - lo[1]) % _TWO_PI
-    elbow_b = lo[3] + (_SIGN_ELBOW * elbow[:, None] - lo[3]) % _TWO_PI
+    branches = np.empty((P.shape[0], 3, 4))
+    branches[:, 0] = pan[:, None] + _FLIP_PAN
+    branches[:, 1] = _FLIP_TILT + _SIGN_PHI * phi[:, None] + _SIGN_BETA * beta[:, None]
+    branches[:, 2] = _SIGN_ELBOW * elbow[:, None]
+    # Wrapped into [q_min, q_min + 2 pi), all three joints at once.
+    branches = L.branch_min + (branches - L.branch_min) % _TWO_PI
     if L.full_turns:
-        return pan_b, tilt_b, elbow_b, None
-    hi = arm.q_max + 1e-12
-    return pan_b, tilt_b, elbow_b, (pan_b <= hi[0]) & (tilt_b <= hi[1]) & (elbow_b <= hi[3])
+        return branches, None
+    return branches, np.all(branches <= L.branch_max, axis=1)
 
 
 def _nearest_solution(arm, P, Q0, rho):
@@ -274,14 +279,16 @@ def _nearest_solution(arm, P, Q0, rho):
             candidates += [lo + (hi - lo) * s for s in np.linspace(0.0, 1.0, D_GRID)]
     rows = np.arange(n)
     best_q, best_score = None, None
+    q0 = Q0[:, _REVOLUTE, None]
     for d in candidates:
-        pan_b, tilt_b, elbow_b, valid = _branch_angles(arm, P, d)
-        score = np.cos(pan_b - Q0[:, :1]) + np.cos(tilt_b - Q0[:, 1:2]) + np.cos(elbow_b - Q0[:, 3:])
+        branches, valid = _branch_angles(arm, P, d)
+        closeness = np.cos(branches - q0)
+        score = closeness[:, 0] + closeness[:, 1] + closeness[:, 2]
         if valid is not None:
             score[~valid] = -np.inf
         k = score.argmax(axis=1)
         q = np.empty((n, 4))
-        q[:, 0], q[:, 1], q[:, 2], q[:, 3] = pan_b[rows, k], tilt_b[rows, k], d, elbow_b[rows, k]
+        q[:, _REVOLUTE], q[:, 2] = branches[rows, :, k], d
         if valid is None:  # full-turn limits: one candidate d, every branch valid
             return q, None
         score = score[rows, k]
