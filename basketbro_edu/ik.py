@@ -300,11 +300,17 @@ def _nearest_solution(arm, P, Q0, rho):
     return best_q, best_score > -np.inf
 
 
+#: Rounding allowance on the workspace boundary, m.
+REACH_TOL = 1e-13
+
+
 def _reachable_rows(arm, P):
     """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
     L = _limits(arm)
     rho = np.sqrt((P * P).sum(axis=1))
-    inside = (rho >= L.rho_min) & (rho <= L.rho_max)
+    # A target computed as fk of a boundary pose (elbow straight, d at a limit) can land a few ulps outside:
+    # REACH_TOL absorbs that rounding, far below the 1e-10 m the solver promises.
+    inside = (rho >= L.rho_min - REACH_TOL) & (rho <= L.rho_max + REACH_TOL)
     if not L.full_turns and np.count_nonzero(inside):
         k = np.flatnonzero(inside)
         inside[k] = _nearest_solution(arm, P[k], np.tile(arm.home, (k.size, 1)), rho[k])[1]

@@ -377,3 +377,16 @@ def test_bad_secondary_and_gains_are_rejected_by_name():
         ik.null_space(FREE, [0.0, 0.0])
     with pytest.raises(ValueError, match="^d must"):
         ik.solutions(FREE, [1.0, 0.0, 0.0]).at("long")
+
+
+@pytest.mark.parametrize("locked", [False, True])
+def test_targets_on_the_workspace_boundary_are_reachable(locked):
+    # fk of a pose with the elbow straight (and d at its top for the free arm) lies on the outer sphere up to
+    # rounding: such targets must be solved, not refused as outside it.
+    arm = LOCKED if locked else FREE
+    rng = np.random.default_rng(3)
+    Q = np.column_stack([rng.uniform(-3, 3, 500), rng.uniform(-3, 3, 500),
+                         np.full(500, 0.0 if locked else 3.0), np.zeros(500)])
+    P = arm.fk(Q)
+    batch = ik.solve_many(arm, P)
+    assert_solved(arm, P, batch)
