@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 from pathlib import Path
 
@@ -120,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
 
     ik = commands.add_parser("ik", help="inverse kinematics of one tip position, with its redundant alternatives")
-    ik.add_argument("point", nargs=3, metavar=("X", "Y", "Z"), help="target tip position in metres")
+    for axis in "XYZ":  # three positionals: argparse cannot report errors on a tuple metavar
+        ik.add_argument(axis, help=f"target tip {axis.lower()} in metres")
     ik.add_argument("--lock-prismatic", action="store_true", help="fix d = 0 (reach 2 m)")
     ik.add_argument("--method", choices=("newton", "dls"), default="newton")
     ik.set_defaults(run=_ik)
@@ -143,10 +145,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    if hasattr(signal, "SIGPIPE"):  # `basketbro ik ... | head` ends quietly, as command-line tools do
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     args = parser.parse_args(argv)  # argparse itself exits 2 with a message on malformed arguments
     try:
         if args.command == "ik":
-            args.point = _vector3(args.point, "the target X Y Z")
+            args.point = _vector3([args.X, args.Y, args.Z], "the target X Y Z")
         elif args.command == "shoot":
             args.release = _vector3(args.release, "--release")
             args.hoop = _vector3(args.hoop, "--hoop")

@@ -1,0 +1,59 @@
+"""The basketbro command line: what it prints, what it writes, how it refuses bad arguments."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+from basketbro_edu.cli import main
+
+
+def test_ik_prints_the_solution_its_reason_and_the_alternatives(capsys):
+    assert main(["ik", "1.0", "0.5", "1.2"]) == 0
+    out = capsys.readouterr().out
+    assert "converged" in out
+    assert "the prismatic interval: any d in [0.000, 1.640] m" in out
+    for branch in ("elbow down", "elbow up", "flipped pan, elbow down", "flipped pan, elbow up"):
+        assert branch in out
+
+
+def test_ik_of_a_target_outside_the_locked_workspace_says_so(capsys):
+    assert main(["ik", "2.5", "0", "0", "--lock-prismatic"]) == 1
+    out = capsys.readouterr().out
+    assert "unreachable" in out and "|p| > 2 m" in out
+
+
+@pytest.mark.parametrize("argv", [["ik", "1", "2", "x"], ["ik", "1", "nan", "0"], ["ik", "1", "2"],
+                                  ["shoot", "--hoop", "1", "2", "inf"], ["shoot", "--strategy", "lucky"]])
+def test_bad_arguments_exit_with_code_2_and_a_message(argv, capsys):
+    try:
+        code = main(argv)
+    except SystemExit as stop:  # argparse's own refusals
+        code = stop.code
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.strip() and "Traceback" not in err
+
+
+def test_shoot_plans_simulates_and_writes_the_plot_and_the_page(tmp_path, capsys):
+    assert main(["shoot", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "plan: feasible; expected outcome made" in out and "Outcome: MADE" in out
+    assert (tmp_path / "joints.png").stat().st_size > 10_000
+    page = (tmp_path / "shot.html").read_text()
+    assert page.lstrip().lower().startswith("<!doctype html>")
+    external = re.findall(r"""(?:src|href)\s*=\s*["']?(?:https?:)?//""", page)
+    assert not external, "the page must not load anything from outside"
+
+
+def test_shoot_from_outside_the_workspace_explains_what_to_move(tmp_path, capsys):
+    assert main(["shoot", "--release", "0", "0", "6", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "Outcome: UNREACHABLE" in out and "move it closer" in out
+
+
+def test_python_dash_m_runs_the_same_command():
+    run = subprocess.run([sys.executable, "-m", "basketbro_edu", "ik", "0", "0", "9"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1 and "unreachable" in run.stdout
