@@ -43,6 +43,11 @@ def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
     return position, velocity, state
 
 
+#: Release-velocity error (m/s) below which a clamped throw counts as recovered in the diagnosis: a
+#: quarter of the printed 0.01 m/s resolution, so "left at 6.43 instead of 6.43" is never said.
+RECOVERED_ERROR = 0.0025
+
+
 def _diagnosis(plan, flight, saturated, t, error, speed):
     if plan.expected_outcome == "unreachable":
         return f"The arm stays home: {plan.reason}."
@@ -56,8 +61,12 @@ def _diagnosis(plan, flight, saturated, t, error, speed):
     text = "Made, but not as planned" if plan.expected_outcome == "made" else "Missed"
     if saturated.any():
         k, joint = np.argwhere(saturated)[0]
-        text += (f": joint {JOINT_NAMES[joint]} hit a limit from t = {t[k]:.2f} s, so the ball left at "
-                 f"{speed:.2f} m/s instead of {np.linalg.norm(plan.v0):.2f} m/s (error {error:.2f} m/s)")
+        text += f": joint {JOINT_NAMES[joint]} hit a limit from t = {t[k]:.2f} s"
+        if error < RECOVERED_ERROR:
+            text += f", but the re-spline recovered before the release (velocity error {error:.1e} m/s)"
+        else:
+            text += (f", so the ball left at {speed:.2f} m/s instead of {np.linalg.norm(plan.v0):.2f} m/s "
+                     f"(error {error:.2f} m/s)")
     return f"{text}. {plan.reason[0].upper()}{plan.reason[1:]}."
 
 

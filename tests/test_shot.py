@@ -168,3 +168,11 @@ def test_make_map_rejects_bad_arguments_by_name(kwargs, name):
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=name):
         make_map(Arm(), court.DEFAULT_RELEASE, arguments.pop("hoops"), **arguments)
+
+
+def test_a_clamped_throw_that_recovers_is_not_said_to_leave_at_the_wrong_speed():
+    # The report's fixed 1 s flight from the default scene clamps d at its position limit during the windup;
+    # re-splining recovers before the release, and the diagnosis must say so rather than "6.43 instead of 6.43".
+    result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="fixed")
+    assert result.saturated.any() and result.release_velocity_error < 1e-6
+    assert "recovered" in result.diagnosis and "instead of" not in result.diagnosis
