@@ -15,7 +15,9 @@ The lesson in four parts.
    (``pan + pi`` with ``tilt -> pi - tilt`` and ``elbow -> -elbow``), which is the same physical pose reached with
    the upper arm swung over the top. For the free arm every ``d`` in ``[max(d_min, rho - 2), min(d_max, rho)]``
    works (``solutions`` returns the interval and the branches at any ``d``). On the pan axis (``x = y = 0``)
-   the pan angle is free; we use ``arm.home[0]``.
+   the pan angle is free; we use ``arm.home[0]``. The closed form (and the fk check of its result) is written
+   once against a namespace ``xp`` and runs on (N,) numpy arrays for many targets or on Python floats with
+   the ``math`` module for one (``_Floats``): same formula, no per-call numpy overhead for a single target.
 
 3. **Newton-Raphson and damped least squares.** Iterate ``q <- q + J_a^+ (p - fk(q))`` over the active joints,
    where for the free arm ``J^+ = J^T (J J^T)^-1`` (the minimum-norm step) and for the locked arm ``J_a`` is square
@@ -49,6 +51,7 @@ clamped for limits narrower than a full turn), ``d`` is clamped, and for the loc
 
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import dataclass
 
@@ -138,14 +141,14 @@ class SolutionFamily:
         if not lo - 1e-12 <= d <= hi + 1e-12:
             raise ValueError(f"d must lie in the interval that reaches the target, [{lo}, {hi}] m, got {d!r}")
         d = min(max(d, lo), hi)
-        branches, valid = _branch_angles(self.arm, self.target[None], np.array([d]))
-        pan_b, tilt_b, elbow_b = branches[:, 0], branches[:, 1], branches[:, 2]
-        keep = [k for k in range(4) if valid is None or valid[0, k]]
+        branches, valid = _branch_angles(_Floats, _limits(self.arm), *self.target.tolist(), d)
+        keep = [k for k in range(4) if valid is None or valid[k]]
         # Elbow straight or folded: "up" coincides with "down" (and their flips with each other).
-        twin = np.pi - (np.pi - np.array([tilt_b[0, 0] - tilt_b[0, 1], elbow_b[0, 0] - elbow_b[0, 1]])) % _TWO_PI
+        (_, tilt_down, elbow_down), (_, tilt_up, elbow_up) = branches[:2]
+        twin = np.pi - (np.pi - np.array([tilt_down - tilt_up, elbow_down - elbow_up])) % _TWO_PI
         if np.all(np.abs(twin) < DUPLICATE_TOL):
             keep = [k for k in keep if k in (0, 2) or k - 1 not in keep]
-        branches = np.stack([pan_b[0, keep], tilt_b[0, keep], np.full(len(keep), d), elbow_b[0, keep]], axis=-1)
+        branches = np.array([(branches[k][0], branches[k][1], d, branches[k][2]) for k in keep])
         return branches.reshape(-1, 4), tuple(_BRANCH_LABELS[k] for k in keep)
 
     def at(self, d):
@@ -160,6 +163,23 @@ class SolutionFamily:
 # -- geometry: joint limits, reachability, the closed form ---------------------------------------------------
 
 
+class _Floats:
+    """numpy's names for the ``math`` module's functions, so one formula runs on Python floats as well.
+
+    The closed form and fk below are written once, against a namespace ``xp``: numpy for (N,) arrays of
+    targets (``solve_many``), this class for the one target of ``solve``. numpy spends about a microsecond
+    per call whatever the array size, so for a single target the ~100 calls of the closed form cost far
+    more than the arithmetic; ``math`` does the same IEEE arithmetic in about 40 ns a call.
+    """
+
+    cos, sin, sqrt, hypot, arccos, arctan2 = math.cos, math.sin, math.sqrt, math.hypot, math.acos, math.atan2
+    minimum, maximum = min, max
+
+    @staticmethod
+    def where(condition, if_true, if_false):
+        return if_true if condition else if_false
+
+
 class _Limits:
     """Per-arm constants for wrapping joint vectors into the limits, built once per arm (see ``_limits``).
 
@@ -167,7 +187,7 @@ class _Limits:
     """
 
     def __init__(self, arm):
-        self.q_min, self.q_max = arm.q_min, arm.q_max
+        self.q_min, self.q_max, self.home_array = arm.q_min, arm.q_max, arm.home
         self.full_turns = bool(np.all(arm.q_max[_REVOLUTE] - arm.q_min[_REVOLUTE] >= _TWO_PI - 1e-12))
         # Revolute joints wrap with period 2 pi from q_min; d does not wrap (period inf) and is clamped.
         self.origin = arm.q_min.copy()
@@ -178,9 +198,10 @@ class _Limits:
         self.d_min, self.d_max = float(arm.q_min[2]), float(arm.q_max[2])
         self.rho_min = UPPER_ARM + self.d_min - LOWER_ARM
         self.rho_max = UPPER_ARM + self.d_max + LOWER_ARM
-        # Limits of (pan, tilt, elbow) as (3, 1) columns, to broadcast over the four closed-form branches.
-        self.branch_min = arm.q_min[_REVOLUTE, None]
-        self.branch_max = arm.q_max[_REVOLUTE, None] + 1e-12
+        # As Python floats for the closed form: home (4,), and the limits of (pan, tilt, elbow).
+        self.home = tuple(arm.home.tolist())
+        self.branch_min = tuple(arm.q_min[_REVOLUTE].tolist())
+        self.branch_max = tuple((arm.q_max[_REVOLUTE] + 1e-12).tolist())
 
 
 _LIMITS = weakref.WeakKeyDictionary()
@@ -188,7 +209,8 @@ _LIMITS = weakref.WeakKeyDictionary()
 
 def _limits(arm):
     cached = _LIMITS.get(arm)
-    if cached is None or cached.q_min is not arm.q_min or cached.q_max is not arm.q_max:
+    if cached is None or cached.q_min is not arm.q_min or cached.q_max is not arm.q_max \
+            or cached.home_array is not arm.home:
         cached = _LIMITS[arm] = _Limits(arm)
     return cached
 
@@ -205,116 +227,110 @@ def _wrap(arm, Q, L=None):
     return np.where(W > L.ceiling, np.where(nearer_ceiling, L.ceiling, L.origin), W)
 
 
-def _d_interval(arm, rho):
+def _d_interval(xp, L, rho):
     """Extensions d (m) that reach distance rho: |a - 1| <= rho <= a + 1 with a = 1 + d, i.e. rho - 2 <= d <= rho."""
     lo = rho - UPPER_ARM - LOWER_ARM
     hi = rho + LOWER_ARM - UPPER_ARM
-    L = _limits(arm)
-    return np.maximum(lo, L.d_min), np.minimum(hi, L.d_max)
+    return xp.maximum(lo, L.d_min), xp.minimum(hi, L.d_max)
 
 
-# Branch k = 0..3 (see _BRANCH_LABELS): pan + FLIP_PAN, tilt = FLIP_TILT + SIGN_PHI phi + SIGN_BETA beta,
-# elbow = SIGN_ELBOW * elbow.
-_FLIP_PAN = np.array([0.0, 0.0, np.pi, np.pi])
-_FLIP_TILT = _FLIP_PAN
-_SIGN_PHI = np.array([1.0, 1.0, -1.0, -1.0])
-_SIGN_BETA = np.array([-1.0, 1.0, 1.0, -1.0])
-_SIGN_ELBOW = np.array([1.0, -1.0, -1.0, 1.0])
-_ONE, _MINUS_ONE = np.float64(1.0), np.float64(-1.0)
+def _branch_angles(xp, L, x, y, z, d):
+    """The four closed-form branches for targets (x, y, z) (m) at extensions d (m) (module docstring, part 2).
 
-
-def _branch_angles(arm, P, d):
-    """The four closed-form branches for targets P (N, 3) at extensions d (N,) (module docstring, part 2).
-
-    Returns ``(branches, valid)``: ``branches`` (N, 3, 4) holds pan, tilt and elbow (axis 1) wrapped into
-    [q_min, q_min + 2 pi), one column per branch in the order of ``_BRANCH_LABELS``; ``valid`` (N, 4) is False
-    for a branch outside revolute limits narrower than a full turn (None when every branch is inside).
+    Columns are floats (xp = ``_Floats``) or (N,) arrays (xp = numpy). Returns ``(branches, valid)``:
+    ``branches`` holds one (pan, tilt, elbow) per branch in the order of ``_BRANCH_LABELS``, each wrapped into
+    [q_min, q_min + 2 pi); ``valid`` says per branch whether it is inside revolute limits narrower than a full
+    turn (None when every branch is inside).
     """
-    x, y, z = P[:, 0], P[:, 1], P[:, 2]
-    h = np.hypot(x, y)
+    h = xp.hypot(x, y)
     a = UPPER_ARM + d
     # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
     cos_elbow = (h * h + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
-    cos_elbow = np.minimum(np.maximum(cos_elbow, _MINUS_ONE), _ONE)
-    elbow = np.arccos(cos_elbow)
-    beta = np.arctan2(LOWER_ARM * np.sin(elbow), a + LOWER_ARM * cos_elbow)
-    phi = np.arctan2(z, h)
-    pan = np.arctan2(y, x)
-    if np.count_nonzero(h) < h.size:  # on the pan axis any pan works: use home's
-        pan[h == 0.0] = arm.home[0]
-    L = _limits(arm)
-    branches = np.empty((P.shape[0], 3, 4))
-    branches[:, 0] = pan[:, None] + _FLIP_PAN
-    branches[:, 1] = _FLIP_TILT + _SIGN_PHI * phi[:, None] + _SIGN_BETA * beta[:, None]
-    branches[:, 2] = _SIGN_ELBOW * elbow[:, None]
-    # Wrapped into [q_min, q_min + 2 pi), all three joints at once.
-    branches = L.branch_min + (branches - L.branch_min) % _TWO_PI
+    cos_elbow = xp.minimum(xp.maximum(cos_elbow, -1.0), 1.0)
+    elbow = xp.arccos(cos_elbow)
+    beta = xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * cos_elbow)
+    phi = xp.arctan2(z, h)
+    pan = xp.where(h == 0.0, L.home[0], xp.arctan2(y, x))  # on the pan axis any pan works: use home's
+    flipped = pan + np.pi
+    raw = ((pan, phi - beta, elbow), (pan, phi + beta, -elbow),  # elbow down, elbow up
+           (flipped, np.pi - phi + beta, -elbow), (flipped, np.pi - phi - beta, elbow))  # and their pan flips
+    low = L.branch_min
+    branches = tuple(tuple(low[j] + (angle - low[j]) % _TWO_PI for j, angle in enumerate(branch))
+                     for branch in raw)
     if L.full_turns:
         return branches, None
-    return branches, np.all(branches <= L.branch_max, axis=1)
+    high = L.branch_max
+    return branches, tuple((pan <= high[0]) & (tilt <= high[1]) & (elbow <= high[2])
+                           for pan, tilt, elbow in branches)
+
+
+def _nearest(xp, arm, L, x, y, z, rho, q0):
+    """The closed-form solution nearest q0 for targets (x, y, z) at distance rho: ``((pan, tilt, d, elbow),
+    found)``, columns as floats (xp = ``_Floats``) or (N,) arrays (xp = numpy); q0 is (pan, tilt, d, elbow).
+
+    d is q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
+    if shorter) inside an end where the arm would be straight or folded; among the branches the one nearest
+    q0 on the circle (largest sum of cos(q_i - q0_i) over pan, tilt, elbow) wins, the first on a tie.
+    For revolute limits narrower than a full turn, ``D_GRID`` more extensions across the interval are tried
+    too, and ``found`` is False where no branch lies inside the limits.
+    """
+    q0_pan, q0_tilt, q0_d, q0_elbow = q0
+    if arm.lock_prismatic:
+        candidates = [0.0]
+    else:
+        lo, hi = _d_interval(xp, L, rho)
+        margin = xp.minimum(0.25 * (hi - lo), END_MARGIN)
+        # Away from the straight end (d = rho - 2) and the folded end (d = rho), not from the limits.
+        lo_seed = xp.maximum(rho - (UPPER_ARM + LOWER_ARM) + margin, L.d_min)
+        hi_seed = xp.minimum(rho + (LOWER_ARM - UPPER_ARM) - margin, L.d_max)
+        candidates = [xp.minimum(xp.maximum(q0_d, lo_seed), hi_seed)]
+        if not L.full_turns:
+            candidates += [lo + (hi - lo) * s for s in _D_STEPS]
+    best = None
+    for d in candidates:
+        branches, valid = _branch_angles(xp, L, x, y, z, d)
+        for k, (pan, tilt, elbow) in enumerate(branches):
+            score = xp.cos(pan - q0_pan) + xp.cos(tilt - q0_tilt) + xp.cos(elbow - q0_elbow)
+            if valid is not None:
+                score = xp.where(valid[k], score, -np.inf)
+            if best is None:
+                best = (score, pan, tilt, d, elbow)
+            else:
+                better = score > best[0]
+                best = tuple(xp.where(better, new, old) for new, old in zip((score, pan, tilt, d, elbow), best))
+    score, *q = best
+    return tuple(q), score > -np.inf
+
+
+_D_STEPS = np.linspace(0.0, 1.0, D_GRID).tolist()
 
 
 def _nearest_solution(arm, P, Q0, rho):
-    """The closed-form solution nearest Q0 for each target (N, 3): ``(q (N, 4), found (N,))``.
-
-    ``found`` is None when every row has a solution (revolute limits of a full turn).
-
-    d is Q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
-    if shorter) inside an end where the arm would be straight or folded; among the branches the one nearest
-    Q0 on the circle (largest sum of cos(q_i - q0_i) over pan, tilt, elbow) wins. For revolute limits
-    narrower than a full turn, ``D_GRID`` more extensions across the interval are tried too.
-    """
-    n = P.shape[0]
-    L = _limits(arm)
-    if arm.lock_prismatic:
-        candidates = [np.zeros(n)]
-    else:
-        lo, hi = _d_interval(arm, rho)
-        margin = np.minimum(0.25 * (hi - lo), END_MARGIN)
-        # Away from the straight end (d = rho - 2) and the folded end (d = rho), not from the limits.
-        lo_seed = np.maximum(rho - (UPPER_ARM + LOWER_ARM) + margin, L.d_min)
-        hi_seed = np.minimum(rho + (LOWER_ARM - UPPER_ARM) - margin, L.d_max)
-        candidates = [np.minimum(np.maximum(Q0[:, 2], lo_seed), hi_seed)]
-        if not L.full_turns:
-            candidates += [lo + (hi - lo) * s for s in np.linspace(0.0, 1.0, D_GRID)]
-    rows = np.arange(n)
-    best_q, best_score = None, None
-    q0 = Q0[:, _REVOLUTE, None]
-    for d in candidates:
-        branches, valid = _branch_angles(arm, P, d)
-        closeness = np.cos(branches - q0)
-        score = closeness[:, 0] + closeness[:, 1] + closeness[:, 2]
-        if valid is not None:
-            score[~valid] = -np.inf
-        k = score.argmax(axis=1)
-        q = np.empty((n, 4))
-        q[:, _REVOLUTE], q[:, 2] = branches[rows, :, k], d
-        if valid is None:  # full-turn limits: one candidate d, every branch valid
-            return q, None
-        score = score[rows, k]
-        if best_q is None:
-            best_q, best_score = q, score
-        else:
-            better = score > best_score
-            best_q[better], best_score[better] = q[better], score[better]
-    return best_q, best_score > -np.inf
+    """``_nearest`` for targets P (N, 3) from starts Q0 (N, 4): ``(q (N, 4), found (N,))``."""
+    (pan, tilt, d, elbow), found = _nearest(np, arm, _limits(arm), *P.T, rho, Q0.T)
+    q = np.empty((P.shape[0], 4))
+    q[:, 0], q[:, 1], q[:, 2], q[:, 3] = pan, tilt, d, elbow
+    return q, found
 
 
 #: Rounding allowance on the workspace boundary, m.
 REACH_TOL = 1e-13
 
 
-def _reachable_rows(arm, P):
-    """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
-    L = _limits(arm)
-    rho = np.sqrt((P * P).sum(axis=1))
+def _reachable(xp, arm, L, x, y, z):
+    """Reachability and the distance rho (m) of targets (x, y, z): floats (xp = ``_Floats``) or (N,) arrays."""
+    rho = xp.sqrt(x * x + y * y + z * z)
     # A target computed as fk of a boundary pose (elbow straight, d at a limit) can land a few ulps outside:
     # REACH_TOL absorbs that rounding, far below the 1e-10 m the solver promises.
     inside = (rho >= L.rho_min - REACH_TOL) & (rho <= L.rho_max + REACH_TOL)
-    if not L.full_turns and np.count_nonzero(inside):
-        k = np.flatnonzero(inside)
-        inside[k] = _nearest_solution(arm, P[k], np.tile(arm.home, (k.size, 1)), rho[k])[1]
+    if not L.full_turns:
+        inside = inside & _nearest(xp, arm, L, x, y, z, rho, L.home)[1]
     return inside, rho
+
+
+def _reachable_rows(arm, P):
+    """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
+    return _reachable(np, arm, _limits(arm), *P.T)
 
 
 def reachable(arm, p):
@@ -349,11 +365,12 @@ def solutions(arm, p):
     ('elbow down', 'flipped pan, elbow down')
     """
     target = as_vector(p, "p", 3, "target position in metres")
-    inside, rho = _reachable_rows(arm, target[None])
-    if not inside[0]:
+    L = _limits(arm)
+    inside, rho = _reachable(_Floats, arm, L, *target.tolist())
+    if not inside:
         empty = np.empty((0, 4))
         return SolutionFamily(arm, target, False, (np.nan, np.nan), np.nan, empty, ())
-    lo, hi = (float(v[0]) for v in _d_interval(arm, rho))
+    lo, hi = _d_interval(_Floats, L, rho)
     family = SolutionFamily(arm, target, True, (lo, hi), 0.5 * (lo + hi), None, ())
     configurations, labels = family._branches(family.default_d)
     object.__setattr__(family, "configurations", configurations)
@@ -364,24 +381,25 @@ def solutions(arm, p):
 # -- the iteration ---------------------------------------------------------------------------------------------
 
 
-def _tip_error(Q, P):
-    """Forward kinematics in the arm's own frame and the tip error there, for Q (N, 4), P (N, 3).
+def _tip_error(xp, q, p):
+    """Forward kinematics in the arm's own frame and the tip error there, for q = (pan, tilt, d, elbow) and
+    p = (x, y, z): floats (xp = ``_Floats``) or (N,) arrays (xp = numpy, e.g. ``Q.T`` and ``P.T``).
 
     Returns the pieces the step needs: sines and cosines, the reach r and height z of the tip, and the
     error (radial, sideways, vertical) in m, with its norm.
     """
-    pan, tilt, d, elbow = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
+    pan, tilt, d, elbow = q
     a = UPPER_ARM + d
-    c_pan, s_pan = np.cos(pan), np.sin(pan)
-    c_t, s_t = np.cos(tilt), np.sin(tilt)
-    c_te, s_te = np.cos(tilt + elbow), np.sin(tilt + elbow)
+    c_pan, s_pan = xp.cos(pan), xp.sin(pan)
+    c_t, s_t = xp.cos(tilt), xp.sin(tilt)
+    c_te, s_te = xp.cos(tilt + elbow), xp.sin(tilt + elbow)
     r = a * c_t + LOWER_ARM * c_te
     z = a * s_t + LOWER_ARM * s_te
-    x, y, pz = P[:, 0], P[:, 1], P[:, 2]
+    x, y, pz = p
     e_rad = c_pan * x + s_pan * y - r
     e_side = c_pan * y - s_pan * x
     e_z = pz - z
-    norm = np.sqrt(e_rad * e_rad + e_side * e_side + e_z * e_z)
+    norm = xp.sqrt(e_rad * e_rad + e_side * e_side + e_z * e_z)
     return (a, c_t, s_t, c_te, s_te, r, z), (e_rad, e_side, e_z), norm
 
 
@@ -490,7 +508,7 @@ def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=
     the loop works on the running rows only and writes a row back when it stops.
     """
     n = P.shape[0]
-    parts, e, norm = _tip_error(Q, P)
+    parts, e, norm = _tip_error(np, Q.T, P.T)
     Q = Q.copy()
     if secondary is None and np.count_nonzero(norm < tol) == n:
         # A closed-form start is usually already within tol: one fk evaluation and done.
@@ -506,7 +524,7 @@ def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=
         if record:
             path[k] = Q_run[0]
         if k:
-            parts, e, norm = _tip_error(Q_run, P_run)
+            parts, e, norm = _tip_error(np, Q_run.T, P_run.T)
         done = tip_done = norm < tol
         if k == max_iter:
             stop, singular, dq = np.ones(rows.size, dtype=bool), None, None
@@ -559,17 +577,21 @@ def _options(arm, method, tol, max_iter, start):
     return (0.0 if method == "newton" else DLS_DAMPING**2), tol, int(max_iter)
 
 
+def _starts(arm, q0, n):
+    """q0 as n joint vectors (n, 4) inside the limits: home by default, a (4,) for every target, or (n, 4)."""
+    if q0 is None:
+        return arm.home[None] if n == 1 else np.tile(arm.home, (n, 1))
+    Q0, _ = as_batch(q0, "q0", 4, _Q_WHAT)
+    if Q0.shape[0] == 1:
+        Q0 = np.repeat(Q0, n, axis=0)
+    elif Q0.shape[0] != n:
+        raise ValueError(f"q0 must be a (4,) or (N, 4) joint vector with N = {n}, got {Q0.shape}")
+    return _wrap(arm, Q0)
+
+
 def _start(arm, P, q0, rho, start, reach):
     """Start configurations (N, 4) and q0 itself (home by default): q0, or the closed-form solution nearest it."""
-    if q0 is None:
-        Q0 = arm.home[None] if P.shape[0] == 1 else np.tile(arm.home, (P.shape[0], 1))
-    else:
-        Q0, _ = as_batch(q0, "q0", 4, _Q_WHAT)
-        if Q0.shape[0] == 1:
-            Q0 = np.repeat(Q0, P.shape[0], axis=0)
-        elif Q0.shape[0] != P.shape[0]:
-            raise ValueError(f"q0 must be a (4,) or (N, 4) joint vector with N = {P.shape[0]}, got {Q0.shape}")
-        Q0 = _wrap(arm, Q0)
+    Q0 = _starts(arm, q0, P.shape[0])
     n_reach = np.count_nonzero(reach)
     if start == "q0" or n_reach == 0:
         return Q0, Q0
@@ -607,7 +629,7 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
     >>> bool(np.linalg.norm(homeward.q - arm.home) < np.linalg.norm(plain.q - arm.home)), homeward.reason
     (True, 'converged')
     """
-    P = as_vector(p, "p", 3, "target position in metres")[None]
+    p = as_vector(p, "p", 3, "target position in metres")
     lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
     if secondary is not None:
         if not callable(secondary):
@@ -615,14 +637,25 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
         if arm.lock_prismatic:
             raise ValueError("secondary needs the free arm: with d locked, 3 joints meet 3 task coordinates and "
                              "there is no null space to move in")
-    reach, rho = _reachable_rows(arm, P)
-    Q, Q0 = _start(arm, P, q0, rho, start, reach)
-    if not reach[0]:
-        q = Q0[0].copy()
-        error = float(np.linalg.norm(arm.fk(q) - P[0]))
+    # One target: the closed form and the check of its tip error run on Python floats (see _Floats).
+    L = _limits(arm)
+    target = p.tolist()
+    q_start = L.home if q0 is None else tuple(_starts(arm, q0, 1)[0].tolist())
+    inside, rho = _reachable(_Floats, arm, L, *target)
+    if not inside:
+        q = np.array(q_start)
+        error = float(np.linalg.norm(arm.fk(q) - p))
         return IKResult(q, False, 0, error, "unreachable", q[None].copy())
-    Q, error, iterations, reason, path = _iterate(arm, P, Q, lam2=lam2, tol=tol, max_iter=max_iter,
-                                                  restart=restart, secondary=secondary, record=True)
+    if start == "closed_form":
+        q_start = _nearest(_Floats, arm, L, *target, rho, q_start)[0]
+    if secondary is None:
+        error = _tip_error(_Floats, q_start, target)[2]
+        if error < tol:  # the usual case for the closed-form start: done without iterating
+            q = np.array(q_start)
+            return IKResult(q, True, 0, error, "converged", q[None].copy())
+    Q, error, iterations, reason, path = _iterate(arm, p[None], np.array([q_start]), lam2=lam2, tol=tol,
+                                                  max_iter=max_iter, restart=restart, secondary=secondary,
+                                                  record=True)
     code = int(reason[0])
     return IKResult(Q[0], code == _CONVERGED, int(iterations[0]), float(error[0]), REASONS[code], path)
 
