@@ -251,17 +251,23 @@ def _branch_angles(xp, L, x, y, z, d):
     beta = xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * cos_elbow)
     phi = xp.arctan2(z, h)
     pan = xp.where(h == 0.0, L.home[0], xp.arctan2(y, x))  # on the pan axis any pan works: use home's
-    flipped = pan + np.pi
-    raw = ((pan, phi - beta, elbow), (pan, phi + beta, -elbow),  # elbow down, elbow up
-           (flipped, np.pi - phi + beta, -elbow), (flipped, np.pi - phi - beta, elbow))  # and their pan flips
-    low = L.branch_min
-    branches = tuple(tuple(low[j] + (angle - low[j]) % _TWO_PI for j, angle in enumerate(branch))
-                     for branch in raw)
+    # Each angle wrapped into [q_min, q_min + 2 pi) once; the branches share them.
+    pan_low, tilt_low, elbow_low = L.branch_min
+    pan, flipped = _turn(pan, pan_low), _turn(pan + np.pi, pan_low)
+    down, up = _turn(elbow, elbow_low), _turn(-elbow, elbow_low)
+    branches = ((pan, _turn(phi - beta, tilt_low), down),  # elbow down
+                (pan, _turn(phi + beta, tilt_low), up),  # elbow up
+                (flipped, _turn(np.pi - phi + beta, tilt_low), up),  # the pan flips: tilt -> pi - tilt
+                (flipped, _turn(np.pi - phi - beta, tilt_low), down))
     if L.full_turns:
         return branches, None
     high = L.branch_max
-    return branches, tuple((pan <= high[0]) & (tilt <= high[1]) & (elbow <= high[2])
-                           for pan, tilt, elbow in branches)
+    return branches, [(pan <= high[0]) & (tilt <= high[1]) & (elbow <= high[2]) for pan, tilt, elbow in branches]
+
+
+def _turn(angle, low):
+    """An angle (rad) wrapped into [low, low + 2 pi)."""
+    return low + (angle - low) % _TWO_PI
 
 
 def _nearest(xp, arm, L, x, y, z, rho, q0):
@@ -286,20 +292,21 @@ def _nearest(xp, arm, L, x, y, z, rho, q0):
         candidates = [xp.minimum(xp.maximum(q0_d, lo_seed), hi_seed)]
         if not L.full_turns:
             candidates += [lo + (hi - lo) * s for s in _D_STEPS]
-    best = None
+    best_score = None
     for d in candidates:
         branches, valid = _branch_angles(xp, L, x, y, z, d)
         for k, (pan, tilt, elbow) in enumerate(branches):
             score = xp.cos(pan - q0_pan) + xp.cos(tilt - q0_tilt) + xp.cos(elbow - q0_elbow)
             if valid is not None:
                 score = xp.where(valid[k], score, -np.inf)
-            if best is None:
-                best = (score, pan, tilt, d, elbow)
+            if best_score is None:
+                best_score, best = score, (pan, tilt, d, elbow)
             else:
-                better = score > best[0]
-                best = tuple(xp.where(better, new, old) for new, old in zip((score, pan, tilt, d, elbow), best))
-    score, *q = best
-    return tuple(q), score > -np.inf
+                better = score > best_score
+                best_score = xp.where(better, score, best_score)
+                best = (xp.where(better, pan, best[0]), xp.where(better, tilt, best[1]),
+                        xp.where(better, d, best[2]), xp.where(better, elbow, best[3]))
+    return best, best_score > -np.inf
 
 
 _D_STEPS = np.linspace(0.0, 1.0, D_GRID).tolist()
