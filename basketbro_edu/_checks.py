@@ -8,6 +8,7 @@ broadcast error three frames down.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -24,7 +25,9 @@ def _as_float_array(value, name: str, expected: str) -> np.ndarray:
 
 
 def _require_finite(array: np.ndarray, name: str, expected: str, value) -> None:
-    if not np.all(np.isfinite(array)):
+    # A vector's few entries are checked as Python floats: numpy's per-call overhead would dominate.
+    finite = all(map(math.isfinite, array.ravel().tolist())) if array.size <= 16 else np.isfinite(array).all()
+    if not finite:
         raise ValueError(f"{name} must be {expected} with finite entries, got {value!r}")
 
 
@@ -76,10 +79,12 @@ def as_scalar(value, name: str, what: str, *, positive: bool = False, nonnegativ
     """
     qualifier = "positive " if positive else "non-negative " if nonnegative else ""
     expected = f"a {qualifier}{what}"
-    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+    if type(value) is not float and (
+        isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer))
+    ):
         raise ValueError(f"{name} must be {expected}, got {value!r}")
     number = float(value)
-    if not np.isfinite(number) or (positive and number <= 0) or (nonnegative and number < 0):
+    if not math.isfinite(number) or (positive and number <= 0) or (nonnegative and number < 0):
         raise ValueError(f"{name} must be {expected}, got {value!r}")
     return number
 
