@@ -123,6 +123,12 @@ def main():
         print(f"{name:34s} {rate:8.1%} {t * 1e6:18.2f} us {ratio}")
     if problem:
         print(f"\nik_LM not measured: {problem}")
+    else:
+        single, batch = rows[0][1], rows[1][1]
+        solved = all(success(arm, P, Q).all() for _, _, Q in rows[:2])
+        print(f"\ngoals (issue 2): 100% success {'met' if solved else 'MISSED'}; "
+              f"arm.ik <= ik_LM {'met' if single <= reference else 'MISSED'}; "
+              f"ik_many >= 20x ik_LM {'met' if reference / batch >= 20 else 'MISSED'}")
 
 
 if __name__ == "__main__":
