@@ -390,3 +390,21 @@ def test_targets_on_the_workspace_boundary_are_reachable(locked):
     P = arm.fk(Q)
     batch = ik.solve_many(arm, P)
     assert_solved(arm, P, batch)
+
+
+NARROW = Arm(q_min=[-1.0, -2.0, 0.0, -2.5], q_max=[2.0, 2.5, 3.0, 2.5], home=[0.0, -1.0, 0.0, 1.0])
+SHELL = Arm(q_min=[-np.pi, -np.pi, 1.0, -np.pi], q_max=[np.pi, np.pi, 2.0, np.pi], home=[0, -1.0, 1.5, 1.0])
+
+
+@pytest.mark.parametrize("arm", [FREE, LOCKED, NARROW, SHELL], ids=["free", "locked", "narrow", "shell"])
+def test_single_and_batch_agree_from_the_closed_form_start(arm):
+    # solve runs the closed form on floats, solve_many on arrays: the same formulas must give the same answers,
+    # on the pan axis and outside the workspace too.
+    P = np.vstack([random_points(300, 0.0, 5.5, seed=21), [[0.0, 0.0, 1.5], [0.0, 0.0, -0.7], [0.0, 0.0, 6.0]]])
+    batch = ik.solve_many(arm, P)
+    for i, p in enumerate(P):
+        single = ik.solve(arm, p)
+        assert single.reason == batch.reason[i]
+        np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
+        assert single.iterations == batch.iterations[i]
+    np.testing.assert_array_equal(arm.reachable(P), [arm.reachable(p) for p in P])
