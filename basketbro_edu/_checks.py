@@ -14,8 +14,21 @@ import numbers
 import numpy as np
 
 
+def _has_bool(value) -> bool:
+    """True for booleans where numbers are expected: numpy would silently read True as 1.0."""
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind == "b"
+    if isinstance(value, (list, tuple)):
+        return any(type(v) is bool or isinstance(v, np.bool_) or _has_bool(v) for v in value)
+    return isinstance(value, (bool, np.bool_))
+
+
+def _article(words: str) -> str:
+    return "an" if words[:1].lower() in "aeiou" else "a"
+
+
 def _as_float_array(value, name: str, expected: str) -> np.ndarray:
-    if isinstance(value, (str, bytes)) or value is None:
+    if isinstance(value, (str, bytes)) or value is None or _has_bool(value):
         raise ValueError(f"{name} must be {expected}, got {value!r}")
     try:
         array = np.array(value, dtype=np.float64)  # a copy: callers may keep and freeze it
@@ -40,6 +53,10 @@ def as_vector(value, name: str, size: int = 3, what: str = "position in metres")
     Traceback (most recent call last):
     ...
     ValueError: release must be a finite (3,) position in metres, got [1, 2]
+    >>> as_vector([True, False, True], "release")
+    Traceback (most recent call last):
+    ...
+    ValueError: release must be a finite (3,) position in metres, got [True, False, True]
     """
     expected = f"a finite ({size},) {what}"
     array = _as_float_array(value, name, expected)
@@ -76,9 +93,13 @@ def as_scalar(value, name: str, what: str, *, positive: bool = False, nonnegativ
     Traceback (most recent call last):
     ...
     ValueError: t must be a positive flight time in seconds, got 0
+    >>> as_scalar(float("nan"), "angle", "angle in radians")
+    Traceback (most recent call last):
+    ...
+    ValueError: angle must be an angle in radians, got nan
     """
     qualifier = "positive " if positive else "non-negative " if nonnegative else ""
-    expected = f"a {qualifier}{what}"
+    expected = f"{_article(qualifier + what)} {qualifier}{what}"
     if type(value) is not float and (
         isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer))
     ):

@@ -41,7 +41,7 @@ DEFAULT_Q_MAX = np.array([np.pi, np.pi, D_MAX, np.pi])
 
 #: Default velocity limits (rad/s, rad/s, m/s, rad/s): pan 4, tilt 8, d 4, elbow 12. A human shoulder and
 #: elbow reach about 10 to 20 rad/s in a throw. With these values the default free-throw-like shot (3.7 m,
-#: about 6.4 m/s at release) is feasible in both modes (peak joint speed about 0.5 of the limit free, 0.75
+#: about 6.4 m/s at release) is feasible in both modes (peak joint speed 0.41 of the limit free, 0.75
 #: locked) and a full-court shot (28 m, about 17 m/s) is not: tests/test_planner.py proves both claims.
 DEFAULT_QDOT_MAX = np.array([4.0, 8.0, 4.0, 12.0])
 
@@ -183,21 +183,28 @@ class Arm:
 
     # -- inverse kinematics (the algorithms live in basketbro_edu.ik) --------------------------------
 
-    def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form"):
+    def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form",
+           restart=True):
         """Solve fk(q) = p; see ``basketbro_edu.ik.solve``. Returns an ``IKResult``.
 
-        ``start="q0"`` runs Newton from q0 (home by default) as in the course report; the default starts
-        from the closed-form solution nearest q0.
+        By default Newton (or DLS) starts from the closed-form solution nearest q0 (home unless given), so a
+        reachable target is solved at once and ``method`` only matters for the polish. ``start="q0"`` runs
+        Newton from q0 itself, as in the course report; it restarts once from the closed form when it stalls,
+        unless ``restart=False``: that is the report's plain Newton, which can end "singular" or
+        "max_iterations".
         """
         from . import ik
 
-        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary, start=start)
+        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary, start=start,
+                        restart=restart)
 
-    def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form"):
-        """Vectorised IK over (N, 3) targets; see ``basketbro_edu.ik.solve_many``."""
+    def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form",
+                restart=True):
+        """Vectorised IK over (N, 3) targets, the same step as ``ik``; see ``basketbro_edu.ik.solve_many``."""
         from . import ik
 
-        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter, start=start)
+        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter, start=start,
+                             restart=restart)
 
     def ik_solutions(self, p):
         """The closed-form solution family of a target; see ``basketbro_edu.ik.solutions``."""

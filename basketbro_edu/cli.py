@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import signal
 import sys
 from pathlib import Path
@@ -88,8 +89,7 @@ def _shoot(args) -> int:
         print(f"  reason: {plan.reason}")
     print(f"Outcome: {result.outcome.upper()}. {result.diagnosis}")
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = args.out
     from .viz import save_animation
     from .viz.plots import plot_joints
 
@@ -103,7 +103,19 @@ def _shoot(args) -> int:
 def _figures(args) -> int:
     from . import figures
 
-    return figures.main(["--out", args.out]) or 0
+    return figures.main(["--out", str(args.out)]) or 0
+
+
+def _output_folder(text) -> Path:
+    """The folder ``--out`` names, created if needed; a usage error if it cannot be a writable folder."""
+    out = Path(text)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise _UsageError(f"--out must name a folder that can be created, got {text!r} ({error.strerror})") from None
+    if not os.access(out, os.W_OK):
+        raise _UsageError(f"--out must name a writable folder, got {text!r}")
+    return out
 
 
 def _vector3(text_values, name):
@@ -114,6 +126,11 @@ def _vector3(text_values, name):
     if not all(math.isfinite(v) for v in values):
         raise _UsageError(f"{name} must be three finite numbers in metres, got {' '.join(text_values)}")
     return values
+
+
+def _defaults(point):
+    """A default point as the words a user would type (so --help shows 0.8 0.0 1.2, not numpy reprs)."""
+    return [f"{float(v):g}" for v in point]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -128,10 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     ik.set_defaults(run=_ik)
 
     shoot = commands.add_parser("shoot", help="plan and simulate a throw; write its joint plot and animation")
-    shoot.add_argument("--release", nargs=3, metavar=("X", "Y", "Z"), default=list(court.DEFAULT_RELEASE),
-                       help="release point in metres (default: %(default)s)")
-    shoot.add_argument("--hoop", nargs=3, metavar=("X", "Y", "Z"), default=list(court.DEFAULT_HOOP),
-                       help="centre of the rim in metres (default: %(default)s)")
+    shoot.add_argument("--release", nargs=3, metavar=("X", "Y", "Z"), default=_defaults(court.DEFAULT_RELEASE),
+                       help=f"release point in metres (default: {' '.join(_defaults(court.DEFAULT_RELEASE))})")
+    shoot.add_argument("--hoop", nargs=3, metavar=("X", "Y", "Z"), default=_defaults(court.DEFAULT_HOOP),
+                       help=f"centre of the rim in metres (default: {' '.join(_defaults(court.DEFAULT_HOOP))})")
     shoot.add_argument("--lock-prismatic", action="store_true", help="fix d = 0 (reach 2 m)")
     shoot.add_argument("--strategy", choices=STRATEGIES, default="planned")
     shoot.add_argument("--out", default="shot_output", help="folder for joints.png and shot.html")
@@ -154,6 +171,8 @@ def main(argv=None) -> int:
         elif args.command == "shoot":
             args.release = _vector3(args.release, "--release")
             args.hoop = _vector3(args.hoop, "--hoop")
+        if args.command in ("shoot", "figures"):
+            args.out = _output_folder(args.out)
         return args.run(args)
     except (_UsageError, ValueError) as error:
         print(f"basketbro {args.command}: error: {error}", file=sys.stderr)

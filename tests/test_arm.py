@@ -170,3 +170,18 @@ def test_limits_taken_from_another_arm_are_copied_not_shared():
     locked = Arm(lock_prismatic=True, q_min=free.q_min, q_max=free.q_max)
     assert locked.q_max[2] == 0.0
     assert free.q_max[2] == 3.0
+
+
+@pytest.mark.parametrize("bad", [[True, False, True], np.array([1, 0, 1], dtype=bool)])
+def test_booleans_are_not_positions(bad):
+    with pytest.raises(ValueError, match="p must be"):
+        Arm().ik(bad)
+    with pytest.raises(ValueError, match="q must be"):
+        Arm().fk([True, False, True, False])
+
+
+def test_plain_newton_from_home_reports_running_out_of_iterations():
+    # The report's Newton (no closed-form restart) from home, with a budget too small to converge.
+    result = Arm().ik([0.3, 0.2, 0.1], start="q0", restart=False, max_iter=2)
+    assert result.reason == "max_iterations" and not result.converged
+    assert result.iterations == 2 and result.iterates.shape == (3, 4)

@@ -57,3 +57,19 @@ def test_python_dash_m_runs_the_same_command():
     run = subprocess.run([sys.executable, "-m", "basketbro_edu", "ik", "0", "0", "9"],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 1 and "unreachable" in run.stdout
+
+
+@pytest.mark.parametrize("command", ["shoot", "figures"])
+def test_an_output_folder_that_cannot_be_made_is_a_usage_error(command, tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    assert main([command, "--out", str(blocker)]) == 2
+    captured = capsys.readouterr()
+    assert "--out must name a folder" in captured.err and "Outcome" not in captured.out
+
+
+def test_help_shows_the_default_scene_as_numbers_a_user_would_type(capsys):
+    with pytest.raises(SystemExit):
+        main(["shoot", "--help"])
+    out = capsys.readouterr().out
+    assert "default: 0.8 0 1.2" in out and "float64" not in out
