@@ -11,8 +11,10 @@ Geometry, in the world frame (m):
   below the rim, its face 0.151 m behind the rim's inner edge (FIBA: 151 mm), i.e. ``rim_radius + 0.151``
   from the centre. ``facing`` is the board's unit normal, horizontal, pointing from the board toward the
   shooter. By default the board faces the arm's base: ``facing`` points from the hoop horizontally toward the
-  shoulder's vertical axis (the world z axis), or +x when the hoop is right above or below the shoulder. It is
-  modelled as an infinitely thin plate (both faces and its edges collide); the pole is not modelled.
+  shoulder's vertical axis (the world z axis), or +x when the hoop is right above or below the shoulder. The
+  shot functions (``plan_shot``, ``simulate_shot``, ``make_map``) place a hoop given by its centre facing the
+  release point instead (``facing_toward``), so the board always stands behind the rim, away from the shooter.
+  It is modelled as an infinitely thin plate (both faces and its edges collide); the pole is not modelled.
 - The floor is the plane ``z = floor_z`` (``court.FLOOR_Z``): touching it ends a flight as a miss.
 
 Restitution (the fraction of the normal velocity kept in a bounce; tangential velocity is kept, so no bounce
@@ -35,6 +37,7 @@ Make rules (``rule``):
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -74,6 +77,24 @@ def default_facing(centers) -> np.ndarray:
     safe = np.where(on_axis, 1.0, rho)
     facing = np.stack([-c[:, 0] / safe, -c[:, 1] / safe, np.zeros(len(c))], axis=1)
     facing[on_axis] = (1.0, 0.0, 0.0)
+    return facing
+
+
+def facing_toward(centers, point) -> np.ndarray:
+    """Backboard normals for hoop centres ``(N, 3)`` facing ``point`` (3,) m, the shooter's release point.
+
+    The horizontal unit vector from each centre toward ``point``, so the board stands behind the rim as seen
+    from there; where ``point`` is straight above or below a centre, ``default_facing``.
+
+    >>> facing_toward([[4.5, 0.0, 1.55], [0.4, 0.0, 1.2], [0.8, 0.0, 3.0]], [0.8, 0.0, 1.2]).tolist()
+    [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-1.0, -0.0, 0.0]]
+    """
+    c = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    toward = np.asarray(point, dtype=np.float64)[:2] - c[:, :2]
+    rho = np.hypot(toward[:, 0], toward[:, 1])
+    above = rho < 1e-12
+    facing = np.concatenate([toward / np.where(above, 1.0, rho)[:, None], np.zeros((len(c), 1))], axis=1)
+    facing[above] = default_facing(c[above])
     return facing
 
 
@@ -278,6 +299,31 @@ def as_hoop(hoop, name: str = "hoop") -> Hoop:
     if isinstance(hoop, Hoop):
         return hoop
     return Hoop(as_vector(hoop, name))
+
+
+def hoops_facing(centers, point) -> list:
+    """Default Hoops at ``centers`` (N, 3) m whose boards face ``point`` (3,) m (``facing_toward``).
+
+    Equal to ``[Hoop(c, facing=f) for c, f in zip(centers, facing_toward(centers, point))]``; one Hoop is
+    validated and the rest share its checked fields, so a make map's thousands of hoops cost little.
+
+    >>> [h.facing.tolist() for h in hoops_facing([[4.5, 0.0, 1.55], [0.4, 0.0, 1.2]], [0.8, 0.0, 1.2])]
+    [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    """
+    centers, _ = as_batch(centers, "centers", what="hoop centre in metres")
+    if len(centers) == 0:
+        return []
+    facing = facing_toward(centers, as_vector(point, "point"))
+    boards = backboard_center(centers, facing)
+    first = Hoop(centers[0], facing=facing[0])
+    hoops = [first]
+    for c, f, b in zip(centers[1:], facing[1:], boards[1:]):
+        hoop = copy.copy(first)
+        object.__setattr__(hoop, "center", c.copy())
+        object.__setattr__(hoop, "facing", f.copy())
+        object.__setattr__(hoop, "backboard_center", b.copy())
+        hoops.append(hoop)
+    return hoops
 
 
 def hoop_arrays(hoops, n: int) -> dict:

@@ -501,10 +501,10 @@ def _fly_one(position, velocity, hoop, t0, rate):
 
 def plan_and_execute(arm, release, hoop, opts):
     """The single-shot pipeline shared by ``plan_shot`` and ``simulate_shot``: (plan, tracked, flight)."""
-    from .hoop import Hoop
+    from .hoop import hoops_facing
 
     centres, objects = hoop_centres(hoop)
-    hoop_object = objects[0] if objects else Hoop(centres[0])
+    hoop_object = objects[0] if objects else hoops_facing(centres, release)[0]
     choice = choose(arm, release, centres, opts, entry_floor_of([hoop_object]))
     tracked, position, velocity, picked_up, flies = execute(arm, opts, choice, record=True)
     flight = None
@@ -534,6 +534,9 @@ def plan_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=
               durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic", secondary=None,
               throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
     """Plan a throw from ``release`` (3,) m into ``hoop`` ((3,) centre in m, or a ``Hoop``); returns ``ShotPlan``.
+
+    A centre becomes the default ``Hoop`` with its backboard facing the release point (``hoop.facing_toward``:
+    the board stands behind the rim as the shooter sees it, whatever the direction); a ``Hoop`` is used as given.
 
     Options: ``pile`` (3,) m (default ``court.DEFAULT_PILE``), ``strategy`` one of ``STRATEGIES``,
     ``flight_time`` s (strategy "fixed" only, default 1 s), ``tracking`` "clamped" or "ideal", ``durations``

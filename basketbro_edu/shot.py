@@ -19,6 +19,7 @@ import numpy as np
 from . import court
 from ._checks import as_vector
 from .arm import JOINT_NAMES
+from .hoop import hoops_facing
 from .planner import (FOLLOW_THROUGH, PICKUP_SEGMENT, RELEASE_SEGMENT, THROW_TIME, check_arm, choose, entry_floor_of, execute,
                       hoop_centres, options, outcome_reasons, plan_and_execute)
 from .results import Event, ShotResult
@@ -75,7 +76,8 @@ def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_t
                   throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
     """Simulate the throw of ``plan_shot`` with the same arguments; returns a ``ShotResult``.
 
-    The samples run from t = 0 (home) to the end of the last phase, or to the end of the ball's flight if
+    ``hoop`` is a (3,) centre in m (the default ``Hoop``, its backboard facing the release point, as in
+    ``plan_shot``) or a ``Hoop``, used as given. The samples run from t = 0 (home) to the end of the last phase, or to the end of the ball's flight if
     that is later (the arm then rests at home). An unreachable release or pile is not an exception: the arm
     stays home, the outcome is "unreachable" and the diagnosis says what to move.
 
@@ -161,7 +163,8 @@ def make_map(arm, release, hoops, *, progress=False, chunk=2500, pile=None, stra
              secondary=None, throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
     """Classify the throws from ``release`` (3,) into every hoop of ``hoops`` ((N, 3) centres or Hoops).
 
-    Same options as ``simulate_shot``; the outcome per hoop equals ``simulate_shot``'s. ``progress=True``
+    Same options as ``simulate_shot``; the outcome per hoop equals ``simulate_shot``'s. Centres become default
+    Hoops whose backboards face the release point (``hoop.hoops_facing``); Hoops are used as given. ``progress=True``
     draws a text progress bar on stderr, updated every ``chunk`` hoops.
 
     >>> from basketbro_edu import Arm
@@ -194,7 +197,8 @@ def make_map(arm, release, hoops, *, progress=False, chunk=2500, pile=None, stra
         tracked, position, velocity, picked_up, fly = execute(arm, opts, choice, record=False)
         made = np.zeros(len(fly), dtype=bool)
         if fly.any():
-            targets = [objects[part][i] for i in np.flatnonzero(fly)] if objects else centres[part][fly]
+            targets = ([objects[part][i] for i in np.flatnonzero(fly)] if objects
+                       else hoops_facing(centres[part][fly], release))
             made[fly] = np.asarray(fly_outcomes(position[fly], velocity[fly], targets)[0], dtype=bool)
         outcome[part], feasible[part], reason[part] = outcome_reasons(choice, tracked, picked_up, fly, made, opts)
         thrown = choice.status != "unreachable"

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from basketbro_edu.court import BALL_RADIUS, DEFAULT_HOOP, FLOOR_Z, RIM_RADIUS
-from basketbro_edu.hoop import Hoop, board_distance, hoop_arrays, rim_distance
+from basketbro_edu.hoop import Hoop, board_distance, facing_toward, hoop_arrays, hoops_facing, rim_distance
 
 coordinate = st.floats(-1.5, 1.5, allow_nan=False)
 offset = st.tuples(coordinate, coordinate, coordinate).map(np.array)
@@ -115,3 +115,22 @@ def test_hoop_arrays_from_centres_equal_default_hoops():
 def test_bad_input_raises_a_value_error_naming_the_argument(kwargs, argument):
     with pytest.raises(ValueError, match=argument):
         Hoop(**kwargs)
+
+
+def test_hoops_facing_a_release_point_have_the_board_behind_the_rim_seen_from_there():
+    release = np.array([2.9, -0.5, 1.0])
+    centres = np.array([[0.4, -0.1, 1.2], [6.0, 2.0, 1.55], [-3.0, 0.0, 0.5], [2.9, -0.5, 3.0]])
+    hoops = hoops_facing(centres, release)
+    for hoop, centre in zip(hoops, centres):
+        same = Hoop(centre, facing=hoop.facing)  # the fast copies equal fully checked Hoops
+        np.testing.assert_array_equal(hoop.center, same.center)
+        np.testing.assert_array_equal(hoop.backboard_center, same.backboard_center)
+    for hoop in hoops[:3]:
+        toward = (release - hoop.center) * [1.0, 1.0, 0.0]
+        np.testing.assert_allclose(hoop.facing, toward / np.linalg.norm(toward), atol=1e-12)
+        # the release is in front of the board and the rim centre between them
+        assert np.dot(release - hoop.backboard_center, hoop.facing) > np.dot(hoop.center - hoop.backboard_center,
+                                                                             hoop.facing) > 0
+    # straight above the release: no horizontal direction to face, the Hoop's default
+    np.testing.assert_array_equal(hoops[3].facing, Hoop(centres[3]).facing)
+    np.testing.assert_array_equal(facing_toward(centres, release)[3], Hoop(centres[3]).facing)

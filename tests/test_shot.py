@@ -23,6 +23,27 @@ def random_releases(arm, rng, n):
     return found
 
 
+#: Releases closer than this to a singular configuration (the best closed-form branch's smallest singular
+#: value of J, m/rad) are left out of the generous-limits claim: a joint speed there grows like |v0| / sigma,
+#: so no finite limit makes every shot (a 10 m/s throw at 0.2 m/rad needs about 50 rad/s).
+WELL_CONDITIONED = 0.2
+
+
+def workspace_releases(arm, rng, n):
+    """Releases drawn uniformly from the arm's whole workspace (|p| < 5 m free, < 2 m locked) with the ball
+    above the floor, at least ``WELL_CONDITIONED`` from every singular configuration."""
+    reach = 2.0 + float(arm.q_max[2])
+    found = []
+    while len(found) < n:
+        p = rng.uniform(-reach, reach, 3)
+        if (np.linalg.norm(p) >= reach or p[2] <= court.FLOOR_Z + court.BALL_RADIUS + 0.01
+                or not ik.reachable(arm, p)):
+            continue
+        if arm.min_singular_value(ik.solutions(arm, p).configurations).max() >= WELL_CONDITIONED:
+            found.append(p)
+    return found
+
+
 def random_hoops(release, rng, n):
     """Hoops 2.5 to 8 m away horizontally in any direction, rim 0.5 to 2.5 m above the shoulder."""
     angle, distance = rng.uniform(-np.pi, np.pi, n), rng.uniform(2.5, 8.0, n)
@@ -30,11 +51,11 @@ def random_hoops(release, rng, n):
                      rng.uniform(0.5, 2.5, n)], axis=1)
 
 
-def random_maps(arm, seed, releases=10, hoops=100, **kwargs):
+def random_maps(arm, seed, releases=10, hoops=100, sample=random_releases, **kwargs):
     """(release, hoops, MakeMap) for releases x hoops = 1,000 random configurations."""
     rng = np.random.default_rng(seed)
     out = []
-    for release in random_releases(arm, rng, releases):
+    for release in sample(arm, rng, releases):
         centres = random_hoops(release, rng, hoops)
         out.append((release, centres, make_map(arm, release, centres, **kwargs)))
     return out
@@ -43,7 +64,12 @@ def random_maps(arm, seed, releases=10, hoops=100, **kwargs):
 @pytest.mark.parametrize("lock", MODES)
 def test_with_generous_velocity_limits_every_shot_from_a_reachable_release_is_made(lock):
     arm = Arm(lock_prismatic=lock, qdot_max=GENEROUS)
-    outcomes = np.concatenate([m.outcome for _, _, m in random_maps(arm, 10 + lock)])
+    maps = random_maps(arm, 10 + lock, sample=workspace_releases)
+    releases = np.array([release for release, _, _ in maps])
+    # the releases really span the workspace: far out (beyond the old 3 m for the free arm), low and high
+    assert np.linalg.norm(releases, axis=1).max() > (1.7 if lock else 4.0)
+    assert releases[:, 2].min() < -0.5 and releases[:, 2].max() > 0.5
+    outcomes = np.concatenate([m.outcome for _, _, m in maps])
     assert outcomes.size == 1000
     assert np.all(outcomes == "made"), np.unique(outcomes, return_counts=True)
 
@@ -176,3 +202,27 @@ def test_a_clamped_throw_that_recovers_is_not_said_to_leave_at_the_wrong_speed()
     result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="fixed")
     assert result.saturated.any() and result.release_velocity_error < 1e-6
     assert "recovered" in result.diagnosis and "instead of" not in result.diagnosis
+
+
+def test_the_backboard_stands_behind_the_rim_as_the_shooter_sees_it():
+    # a release far out with the hoop between it and the shoulder: a board facing the shoulder was hit from behind
+    arm, release, hoop = Arm(qdot_max=GENEROUS), np.array([2.919, -0.523, 1.044]), np.array([0.41, -0.072, 1.196])
+    result = simulate_shot(arm, release, hoop)
+    assert result.outcome == "made", result.diagnosis
+    assert "backboard" not in [e.kind for e in result.events]
+    toward = (release - hoop) * [1.0, 1.0, 0.0]
+    np.testing.assert_allclose(result.hoop.facing, toward / np.linalg.norm(toward), atol=1e-12)
+    assert np.dot(release - result.hoop.backboard_center, result.hoop.facing) > 0  # the shooter is in front
+    assert plan_shot(arm, release, hoop).expected_outcome == "made"
+    assert make_map(arm, release, [hoop, hoop + [0.1, 0.0, 0.0]]).outcome.tolist() == ["made", "made"]
+
+
+def test_a_hoop_object_is_used_as_given():
+    from basketbro_edu.hoop import Hoop
+
+    arm, release, centre = Arm(qdot_max=GENEROUS), np.array([2.919, -0.523, 1.044]), np.array([0.41, -0.072, 1.196])
+    shoulder_facing = Hoop(centre)   # the Hoop's own default: the board faces the shoulder, here away from the shooter
+    result = simulate_shot(arm, release, shoulder_facing)
+    assert result.hoop is shoulder_facing
+    assert result.outcome == "missed" and "backboard" in [e.kind for e in result.events]
+    assert make_map(arm, release, [shoulder_facing]).outcome.tolist() == ["missed"]
