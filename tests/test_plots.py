@@ -14,7 +14,7 @@ from matplotlib.patches import Circle, Rectangle
 from basketbro_edu import court
 from basketbro_edu.arm import Arm
 from basketbro_edu.hoop import Hoop
-from basketbro_edu.results import Event, ShotPlan, ShotResult
+from basketbro_edu.results import Event, Flight, ShotPlan, ShotResult
 from basketbro_edu.viz import plots
 
 
@@ -147,10 +147,40 @@ def test_flight_plot_marks_the_contacts_where_the_events_put_them(result):
     assert any(label.startswith("rim t=") for label in labels)
 
 
+def _bare_flight():
+    t = np.linspace(0.0, 1.0, 3)
+    position = np.array([[0.8, 0.0, 1.2], [2.0, 0.0, 2.0], [3.2, 0.0, 1.55]])
+    return Flight(t=t, position=position, velocity=np.zeros((3, 3)), state=np.array(["free"] * 3), events=(),
+                  outcome="missed", made=False, t_made=float("nan"), rule="simple")
+
+
 def test_flight_plot_needs_a_hoop_for_a_bare_flight():
-    flight = SimpleNamespace(position=np.zeros((3, 3)), events=())
-    with pytest.raises(ValueError, match="hoop"):
-        plots.plot_flight(flight)
+    with pytest.raises(ValueError, match="hoop must be given"):
+        plots.plot_flight(_bare_flight())
+    side, _ = plots.plot_flight(_bare_flight(), [3.2, 0.0, 1.55]).axes
+    np.testing.assert_array_equal(side.lines[0].get_ydata(), _bare_flight().position[:, 2])
+
+
+@pytest.mark.parametrize("plot, argument, value, expected", [
+    (plots.plot_joints, "result", None, "a ShotResult from simulate_shot"),
+    (plots.plot_joints, "result", "x", "a ShotResult from simulate_shot"),
+    (plots.plot_flight, "flight", "x", "a ShotResult from simulate_shot or a Flight"),
+    (plots.plot_flight, "flight", None, "a ShotResult from simulate_shot or a Flight"),
+    (plots.plot_make_map, "make_map", "x", "a make map from basketbro_edu.make_map"),
+    (plots.plot_make_map, "make_map", None, "a make map from basketbro_edu.make_map"),
+])
+def test_plots_reject_what_is_not_their_result_naming_the_argument(plot, argument, value, expected):
+    with pytest.raises(ValueError, match=f"^{argument} must be {expected}.*got {value!r}$"):
+        plot(value)
+
+
+def test_plots_reject_a_bad_hoop_or_bad_make_map_arrays(result):
+    with pytest.raises(ValueError, match="^hoop must be"):
+        plots.plot_flight(result, hoop="x")
+    with pytest.raises(ValueError, match="^make_map must be .* got hoops"):
+        plots.plot_make_map(SimpleNamespace(hoops=[["a", "b", "c"]], outcome=["made"], reason=[""]))
+    with pytest.raises(ValueError, match="^max_reasons must be"):
+        plots.plot_make_map(SimpleNamespace(hoops=np.zeros((1, 3)), outcome=["made"], reason=[""]), max_reasons="6")
 
 
 def test_workspace_plot_shades_what_the_arm_can_reach():

@@ -165,6 +165,53 @@ def test_save_animation_writes_a_self_contained_page(tmp_path):
     assert page.count("data:application/octet-binary;base64,") > 20
 
 
+def _page_commands(page):
+    blobs = re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', page)
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def test_clear_animation_drops_the_throw_from_the_viewer_and_the_page():
+    vis_scene = Scene(backend="static").animate(synthetic_result(), fps=10)
+    assert [len(c["animations"]) for c in _page_commands(vis_scene.html()) if c["type"] == "set_animation"][0] > 0
+    vis_scene.clear_animation()
+    animations = [c for c in _page_commands(vis_scene.html()) if c["type"] == "set_animation"]
+    assert len(animations) == 1 and animations[0]["animations"] == []  # the page plays nothing
+    latest = _latest_transforms(vis_scene.window)
+    np.testing.assert_allclose(_world(latest, "/meshcat/basketbro/ball")[:3, 3] + scene.COURT_MIDDLE,
+                               vis_scene.pile, atol=1e-12)
+    magnet = _world(latest, "/meshcat/basketbro/arm/pan/tilt/elbow/magnet")[:3, 3] + scene.COURT_MIDDLE
+    np.testing.assert_allclose(magnet, Arm().fk(Arm().home), atol=1e-12)
+
+
+@pytest.mark.parametrize("value", [None, "result", synthetic_result().plan])
+def test_animate_rejects_what_is_not_a_shot_result(static_scene, value):
+    with pytest.raises(ValueError, match="^result must be a ShotResult from simulate_shot, got "):
+        static_scene.animate(value)
+
+
+def test_save_animation_names_the_bad_argument(tmp_path):
+    result = synthetic_result()
+    with pytest.raises(ValueError, match=r"^result must be a ShotResult from simulate_shot, got None$"):
+        save_animation(None, tmp_path / "shot.html")
+    for path in (None, 3, "", b"shot.html"):
+        with pytest.raises(ValueError, match=r"^path must be a file path \(str or os.PathLike\), got "):
+            save_animation(result, path)
+    with pytest.raises(ValueError, match="^path must be a file path, got the folder"):
+        save_animation(result, tmp_path)
+    assert list(tmp_path.iterdir()) == []  # nothing was written
+
+
+def test_an_unwritable_path_is_an_os_error_naming_the_path(tmp_path):
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("a file, not a folder")
+    target = blocker / "shot.html"  # its parent is a file: no user (not even root) can create it
+    with pytest.raises(OSError, match=re.escape(f"cannot write the page {str(target)!r}")) as caught:
+        save_animation(synthetic_result(), target)
+    assert caught.value.errno is not None and isinstance(caught.value.__cause__, OSError)
+    with pytest.raises(OSError, match=re.escape(str(target))):
+        Scene(backend="static").save(target)
+
+
 def test_the_backend_choice():
     assert scene.choose_backend("auto") == "static"  # the test suite sets BASKETBRO_UNDER_TEST=1
     assert scene.choose_backend("live") == "live"

@@ -61,3 +61,24 @@ def as_hoop(hoop):
     if isinstance(hoop, Hoop):
         return hoop
     return Hoop(as_vector(hoop, "hoop", 3, "rim centre in metres (or a Hoop)"))
+
+
+def _shown(value) -> str:
+    """A short description of a bad argument for an error message (its repr if short, else its type)."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"a {type(value).__name__}"
+
+
+def as_shot_result(result, name: str = "result"):
+    """``result`` itself if it is a ``results.ShotResult``; else a ValueError naming ``name``.
+
+    >>> as_shot_result(None)
+    Traceback (most recent call last):
+    ...
+    ValueError: result must be a ShotResult from simulate_shot, got None
+    """
+    from ..results import ShotResult
+
+    if not isinstance(result, ShotResult):
+        raise ValueError(f"{name} must be a ShotResult from simulate_shot, got {_shown(result)}")
+    return result

@@ -15,7 +15,7 @@ import numpy as np
 from .. import court
 from .._checks import as_choice, as_scalar
 from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
-from . import as_hoop
+from . import _shown, as_hoop, as_shot_result
 
 #: Shading of the three phases of a throw, and their names.
 PHASE_NAMES = ("to the pile", "windup to release", "follow-through")
@@ -43,8 +43,9 @@ def plot_joints(result, *, title=None):
     ``+-qdot_max`` (dashed), the three phases shaded (``phase_times``), the release instant
     (``t_release``, vertical line) and the samples where the tracker clamped a joint (``saturated``,
     red dots) - the report's section 6 figures, with the limits and the clamping made visible.
-    Units: s, and rad, m, rad/s, m/s per joint.
+    Units: s, and rad, m, rad/s, m/s per joint. Anything but a ``ShotResult`` is a ValueError.
     """
+    result = as_shot_result(result)
     t = np.asarray(result.t, dtype=float)
     q, qdot = np.asarray(result.q, dtype=float), np.asarray(result.qdot, dtype=float)
     saturated = np.asarray(result.saturated, dtype=bool)
@@ -94,8 +95,13 @@ def plot_joints(result, *, title=None):
 
 
 def _flight_samples(flight):
-    """(positions (K, 3), events, release point, hoop) of a ShotResult's or a Flight's free flight."""
-    if hasattr(flight, "ball_position"):  # a ShotResult: the samples from the release on
+    """(positions (K, 3), events, hoop or None) of a ShotResult's or a Flight's free flight."""
+    from ..results import Flight, ShotResult
+
+    if not isinstance(flight, (ShotResult, Flight)):
+        raise ValueError(f"flight must be a ShotResult from simulate_shot or a Flight from flight.fly, "
+                         f"got {_shown(flight)}")
+    if isinstance(flight, ShotResult):  # the samples from the release on
         t = np.asarray(flight.t, dtype=float)
         after = t >= flight.t_release - 1e-12
         states = np.asarray(flight.ball_state).astype(str)
@@ -115,7 +121,7 @@ def plot_flight(flight, hoop=None, *, title=None):
     (a ``Hoop`` or a (3,) rim centre, m) defaults to the result's. The side view's horizontal axis is
     the distance along the horizontal line from the release point to the rim centre. The rim tube,
     the backboard and the floor are drawn at their real size (equal axis scales); contacts and the
-    outcome are marked where the events say they happened.
+    outcome are marked where the events say they happened. Any other ``flight`` is a ValueError.
     """
     positions, events, own_hoop = _flight_samples(flight)
     hoop = own_hoop if hoop is None else hoop
@@ -308,13 +314,22 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
     ``basketbro_edu.make_map`` returns. The two coordinates that vary across the hoops are the axes.
     Misses and unreachable hoops are split by their reason (the ``max_reasons`` most frequent ones;
     the rest are grouped as "other"). A regular grid is drawn as cells, scattered hoops as squares.
+    Anything without those three arrays is a ValueError.
     """
     import matplotlib
     import matplotlib.colors as mcolors
 
-    hoops = np.asarray(make_map.hoops, dtype=float)
-    outcome = np.asarray(make_map.outcome).astype(str)
-    reason = np.array([_reason_kind(text) for text in np.asarray(make_map.reason).astype(str)], dtype=str)
+    max_reasons = int(as_scalar(max_reasons, "max_reasons", "number of reasons shown per outcome", nonnegative=True))
+    expected = "a make map from basketbro_edu.make_map (hoops (N, 3) in m, outcome (N,), reason (N,))"
+    if not all(hasattr(make_map, field) for field in ("hoops", "outcome", "reason")):
+        raise ValueError(f"make_map must be {expected}, got {_shown(make_map)}")
+    try:
+        hoops = np.asarray(make_map.hoops, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"make_map must be {expected}, got hoops {_shown(make_map.hoops)}") from None
+    outcome = np.atleast_1d(np.asarray(make_map.outcome).astype(str))
+    reason = np.array([_reason_kind(text) for text in np.atleast_1d(np.asarray(make_map.reason).astype(str))],
+                      dtype=str)
     if hoops.ndim != 2 or hoops.shape[1] != 3 or len(outcome) != len(hoops) or len(reason) != len(hoops):
         raise ValueError("make_map must have hoops (N, 3), outcome (N,) and reason (N,) of the same N")
     # One category per (outcome, reason) group: made; the most frequent reasons of each failure; other.

@@ -40,7 +40,7 @@ import numpy as np
 from .. import court
 from .._checks import as_choice, as_scalar, as_vector
 from ..arm import D_MAX, LOWER_ARM, UPPER_ARM, Arm
-from . import as_hoop
+from . import _shown, as_hoop, as_shot_result
 
 BACKENDS = ("auto", "live", "static")
 
@@ -499,8 +499,9 @@ class Scene:
 
         The ball is drawn where the result says (at the pile, held at the tip, flying, stuck in the
         hoop); the arm follows through to home. The scene's release marker, hoop and pile are set from
-        the result's plan first.
+        the result's plan first. Anything but a ``ShotResult`` is a ValueError.
         """
+        result = as_shot_result(result)
         fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
         plan = getattr(result, "plan", None)
         if plan is not None:
@@ -530,6 +531,23 @@ class Scene:
         return self
 
     show_shot = animate
+
+    def clear_animation(self):
+        """Drop the throw: no animation plays, the arm stands at home and the ball lies at the pile. Returns the scene.
+
+        An empty animation replaces the previous one, so the live viewer stops it and the static page no
+        longer contains it; the shot lab calls this when a shot fails, so that the old throw is not shown
+        next to the new shot's message.
+
+        >>> scene = Scene(backend="static").animate_path([[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]])
+        >>> [c["animations"] for c in scene.clear_animation().window.commands if c["type"] == "set_animation"][-1]
+        []
+        """
+        self.vis.set_animation(self._animation.Animation(default_framerate=DEFAULT_FPS), play=False)
+        self.set_configuration(self.arm.home)
+        self.set_ball(self.pile)
+        self.frame_times = self.frame_samples = None
+        return self
 
     def animate_path(self, q, *, fps=2.0, play=True, repetitions=1):
         """Play a joint path, one frame per row of q (K, 4): Newton iterates, a null-space sweep, a branch tour.
@@ -565,11 +583,13 @@ class Scene:
         return self.window.get_scene()
 
     def save(self, path) -> Path:
-        """Write the standalone page to ``path`` (parents created) and return the path."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(self.html(), encoding="utf-8")
-        return path
+        """Write the standalone page to ``path`` (parents created) and return the path.
+
+        ``path`` that is not a str / ``os.PathLike``, or names a folder, is a ValueError; a path the file
+        system refuses (no permission, a parent that is a file, a read-only disk) raises the ``OSError``
+        of that cause (e.g. ``PermissionError``) with a message naming the path.
+        """
+        return write_page(as_page_path(path), self.html())
 
     def show(self, height=420, *, path=None, inline=None):
         """The object a notebook cell returns to display the scene.
@@ -617,6 +637,33 @@ class Scene:
         self.close()
 
 
+def as_page_path(path, name: str = "path") -> Path:
+    """``path`` as a ``Path`` to a file to be written: a str or ``os.PathLike`` that is not a folder.
+
+    >>> as_page_path(None)
+    Traceback (most recent call last):
+    ...
+    ValueError: path must be a file path (str or os.PathLike), got None
+    """
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise ValueError(f"{name} must be a file path (str or os.PathLike), got {_shown(path)}")
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{name} must be a file path, got the folder {str(path)!r}")
+    return path
+
+
+def write_page(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` (parents created); an ``OSError`` says which path could not be written."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except OSError as error:
+        message = f"cannot write the page {str(path)!r}: {error.strerror or error}"
+        raise (OSError(error.errno, message) if error.errno is not None else OSError(message)) from error
+    return path
+
+
 def _x_to_z() -> np.ndarray:
     """Turn a meshcat cylinder (axis y) to stand along z."""
     return np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
@@ -626,8 +673,12 @@ def save_animation(result, path, *, fps=DEFAULT_FPS, arm=None) -> Path:
     """Write the self-contained animation page of a ``ShotResult`` to ``path``; return the path.
 
     The page embeds the viewer and the whole animation (no external URL) and plays from ``file://``.
-    It is built by the server-less backend: no process, no socket.
+    It is built by the server-less backend: no process, no socket. ``result`` must be a ``ShotResult``
+    and ``path`` a file path (else ValueError); a path that cannot be written raises the ``OSError`` of
+    the cause (e.g. ``PermissionError``), its message naming the path (see ``Scene.save``).
     """
+    result = as_shot_result(result)
+    as_page_path(path)
     scene = Scene(arm, backend="static")
     scene.animate(result, fps=fps)
     return scene.save(path)
