@@ -130,3 +130,110 @@ def test_the_locked_pendant_cannot_extend_the_arm(tmp_path):
     assert pendant.sliders[2].disabled and pendant.sliders[2].max == 0.0
     assert not any(s.disabled for k, s in enumerate(pendant.sliders) if k != 2)
     pendant.close()
+
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _page_state(lab):
+    """(animations of the page the 3D view shows, the ball's position on that page)."""
+    from test_scene import _page_commands
+
+    commands = _page_commands(lab.view.page.read_text(encoding="utf-8"))
+    animations = [c["animations"] for c in commands if c["type"] == "set_animation"]
+    ball = [c for c in commands if c["type"] == "set_transform" and c["path"].endswith("basketbro/ball")]
+    return animations, np.array(ball[-1]["matrix"]).reshape(4, 4).T[:3, 3]
+
+
+def _shoot_a_good_shot(lab):
+    lab.shoot_button.click()
+    assert lab.result is not None and lab.figure is not None and lab.plot.value[:8] == PNG
+    animations, _ = _page_state(lab)
+    assert len(animations) == 1 and len(animations[0]) > 0  # the view plays this throw
+    assert "No throw shown" not in lab.view.html.value
+
+
+def _broken(*args, **kwargs):
+    raise RuntimeError("the tracker diverged")
+
+
+FAILURES = {
+    "hoop at the release point": lambda lab, patch: _set(lab.hoop_sliders, lab.release),
+    "a NaN slider": lambda lab, patch: setattr(lab.release_sliders[0], "value", float("nan")),
+    "an exception in the simulator": lambda lab, patch: patch.setattr(shot, "simulate_shot", _broken),
+}
+
+
+@pytest.mark.parametrize("failure", FAILURES)
+def test_a_failed_shot_takes_the_previous_throw_off_the_screen(lab, monkeypatch, failure):
+    _shoot_a_good_shot(lab)
+    FAILURES[failure](lab, monkeypatch)
+    lab.shoot_button.click()
+    assert "cannot be simulated" in lab.outcome.value  # the message stays
+    assert lab.result is None and lab.figure is None and lab.plot.value == b""  # no joint plot of the old throw
+    animations, ball = _page_state(lab)
+    assert animations == [[]]  # the page the view shows plays nothing
+    np.testing.assert_allclose(ball, court.DEFAULT_PILE)  # the ball lies at the pile, not in the old flight
+    assert "No throw shown" in lab.view.html.value and "lab.html?v=" in lab.view.html.value
+    monkeypatch.undo()
+    _set(lab.hoop_sliders, court.DEFAULT_HOOP)
+    _set(lab.release_sliders, court.DEFAULT_RELEASE)
+    _shoot_a_good_shot(lab)  # the next good shot is shown again, without the notice
+
+
+def test_a_shot_that_cannot_be_drawn_shows_no_old_picture(lab, monkeypatch):
+    from basketbro_edu.viz import plots
+
+    _shoot_a_good_shot(lab)
+
+    def no_plot(result, **kwargs):
+        raise RuntimeError("no fonts")
+
+    monkeypatch.setattr(plots, "plot_joints", no_plot)
+    result = lab.shoot()
+    assert result is not None and result.outcome.upper() in lab.outcome.value
+    assert "could not draw this shot: no fonts" in lab.diagnosis.value
+    assert lab.figure is None and lab.plot.value == b""
+    assert _page_state(lab)[0] == [[]] and "No throw shown" in lab.view.html.value
+
+
+def test_a_view_that_cannot_be_written_shows_a_notice_not_the_old_page(lab, tmp_path):
+    _shoot_a_good_shot(lab)
+    (tmp_path / "file").write_text("not a folder")
+    lab.view.page = tmp_path / "file" / "lab.html"
+    lab.shoot_button.click()
+    assert "cannot write the page" in lab.diagnosis.value
+    assert "No throw shown" in lab.view.html.value and "<iframe" not in lab.view.html.value
+    assert lab.plot.value == b""
+
+
+def test_moving_a_marker_after_a_shot_stops_the_old_throw(lab):
+    _shoot_a_good_shot(lab)
+    png = lab.plot.value
+    lab.hoop_sliders[0].value = 5.0
+    animations, ball = _page_state(lab)
+    assert animations == [[]] and np.allclose(ball, court.DEFAULT_PILE)
+    assert "markers moved" in lab.view.html.value
+    assert lab.plot.value == png  # the joint plot is the last shot's record, titled with its outcome
+    _shoot_a_good_shot(lab)
+    assert "markers moved" not in lab.view.html.value
+
+
+def test_the_locked_arm_with_the_secondary_task_on_gets_a_note_not_a_traceback(lab, monkeypatch):
+    calls, original = [], shot.simulate_shot
+
+    def spy(arm, release, hoop, **options):
+        calls.append(options)
+        return original(arm, release, hoop, **options)
+
+    monkeypatch.setattr(shot, "simulate_shot", spy)
+    lab.secondary.value = True
+    assert lab.options()["secondary"] == "home" and not lab.secondary.disabled
+    lab.lock.value = True
+    assert lab.secondary.disabled  # no redundancy: nothing for the secondary task to use
+    result = lab.shoot()
+    assert "secondary" not in calls[-1]
+    assert result is not None and result.outcome.upper() in lab.outcome.value
+    assert "secondary task was not used" in lab.diagnosis.value
+    lab.lock.value = False
+    assert not lab.secondary.disabled and lab.options()["secondary"] == "home"

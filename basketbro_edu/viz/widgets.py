@@ -11,7 +11,9 @@ drawn) and ``lab.scene.window.commands`` (what the meshcat backend received). A 
 ends with ``ShotLab()`` displays it (``_repr_mimebundle_``); ``lab.widget`` is the box itself.
 
 A bad combination (a release outside the workspace, an exception anywhere in planning or simulation)
-shows a message in the lab, never a traceback.
+shows a message in the lab, never a traceback, and takes the previous throw off the screen: the joint
+plot is cleared and the 3D view shows the markers without a throw, under a notice saying why. Moving a
+marker also stops the previous throw in the 3D view (it flew to the old markers).
 """
 
 from __future__ import annotations
@@ -60,13 +62,23 @@ class _SceneView:
         return (f'<iframe src="{html.escape(src)}" style="width: 100%; height: {self.height}px; '
                 f'border: none"></iframe>')
 
-    def refresh(self):
-        """Show the scene's current state (the live viewer updates by itself)."""
+    def _notice(self, notice):
+        return f'<div style="color: #a15c00; font-weight: bold">{html.escape(notice)}</div>' if notice else ""
+
+    def refresh(self, notice=""):
+        """Show the scene's current state (the live viewer updates by itself), under ``notice`` if given."""
         if self.scene.backend == "live":
+            value = self._notice(notice) + self._iframe(self.scene.vis.url())
+            if self.html.value != value:  # an unchanged value keeps the live iframe as it is
+                self.html.value = value
             return
         self.scene.save(self.page)
         self.version += 1  # a new query string makes the browser reload the rewritten page
-        self.html.value = self._iframe(f"{self.page.as_posix()}?v={self.version}")
+        self.html.value = self._notice(notice) + self._iframe(f"{self.page.as_posix()}?v={self.version}")
+
+    def blank(self, notice):
+        """Show ``notice`` alone: the scene could not be shown, so no stale picture stays on screen."""
+        self.html.value = self._notice(notice)
 
 
 def _slider(description, low, high, value, step):
@@ -111,12 +123,15 @@ class ShotLab:
         self.strategy = widgets.Dropdown(options=STRATEGIES, value="planned", description="strategy")
         self.speed_scale = _slider("velocity-limit scale", 0.2, 3.0, 1.0, 0.05)
         self.secondary = widgets.Checkbox(value=False, description="secondary task: pull toward home")
+        self._throw_shown = False
         self.shoot_button = widgets.Button(description="Shoot", button_style="warning", icon="basketball-ball")
         self.outcome = widgets.HTML(_message("Place the release point and the hoop, then press Shoot."))
         self.diagnosis = widgets.HTML("")
         self.plot = widgets.Image(format="png", layout=widgets.Layout(width="100%"))
         for slider in self.release_sliders + self.hoop_sliders:
             slider.observe(self._on_marker, names="value")
+        self.lock.observe(self._on_lock, names="value")
+        self._on_lock()
         self.shoot_button.on_click(lambda _button: self.shoot())
         controls = widgets.VBox(
             [widgets.HTML("<b>release point</b>"), *self.release_sliders, widgets.HTML("<b>hoop</b>"),
@@ -148,19 +163,51 @@ class ShotLab:
     def options(self) -> dict:
         """The keyword options handed to ``simulate_shot``."""
         options = {"strategy": self.strategy.value}
-        if self.secondary.value:
+        if self.secondary.value and not self.lock.value:  # the locked arm has no null space to use
             options["secondary"] = "home"
         return options
 
     # -- reacting --------------------------------------------------------------------------------
 
+    def _on_lock(self, _change=None):
+        # Locked, the arm has 3 joints for a 3D tip position: no self-motion for a secondary task to use.
+        self.secondary.disabled = bool(self.lock.value)
+
     def _on_marker(self, _change=None):
+        # A slider must never raise into the notebook: every failure becomes the lab's message.
+        notice, problem = "", None
         try:
+            if self._throw_shown:  # the previous throw flew to the old markers: stop it
+                notice = "The markers moved: press Shoot to throw from here."
+                self._throw_shown = False
+                self.scene.clear_animation()
             self.scene.set_release(self.release)
             self.scene.set_hoop(self.hoop)
-            self.view.refresh()
-        except Exception as error:  # noqa: BLE001 - a slider must never raise into the notebook
-            self.outcome.value = _message(f"Cannot draw this scene: {error}", "#b00")
+        except Exception as error:  # noqa: BLE001
+            problem = error
+        try:
+            self.view.refresh(notice)  # also after a failure: the view must not keep showing a stopped throw
+        except Exception as error:  # noqa: BLE001
+            problem = problem or error
+            self.view.blank(notice or "The 3D view cannot be shown.")
+        if problem is not None:
+            self.outcome.value = _message(f"Cannot draw this scene: {problem}", "#b00")
+
+    def _clear_throw(self, notice):
+        """Take the previous throw off the screen: no joint plot; the 3D view shows the markers, no throw."""
+        self.figure = None
+        self.plot.value = b""
+        self._throw_shown = False
+        try:
+            self.scene.clear_animation()
+            for draw, where in ((self.scene.set_release, "release"), (self.scene.set_hoop, "hoop")):
+                try:
+                    draw(getattr(self, where))
+                except ValueError:  # e.g. a NaN slider: that marker stays where it was last drawn
+                    pass
+            self.view.refresh(notice)
+        except Exception:  # noqa: BLE001 - the scene cannot be shown: show no picture rather than an old one
+            self.view.blank(notice)
 
     def shoot(self):
         """Plan and simulate the shot the controls describe, then update the text, the plot and the view.
@@ -176,6 +223,7 @@ class ShotLab:
             result = simulate_shot(self.arm(), self.release, self.hoop, **self.options())
         except Exception as error:  # noqa: BLE001 - a bad combination is a message, never a traceback
             self.result = None
+            self._clear_throw("No throw shown: the last shot could not be simulated (see the message below).")
             self.outcome.value = _message(f"This shot cannot be simulated: {error}", "#b00")
             self.diagnosis.value = _message("Move the release point or the hoop, or change the options, and try again.")
             return None
@@ -183,13 +231,19 @@ class ShotLab:
         color = {"made": "#1a7f1a", "missed": "#b00", "unreachable": "#a15c00"}.get(result.outcome, "#333")
         self.outcome.value = f'<b style="color: {color}">{html.escape(result.outcome.upper())}</b>'
         self.diagnosis.value = _message(result.diagnosis)
+        if self.secondary.value and self.lock.value:
+            self.diagnosis.value += "<br>" + _message(
+                "(The secondary task was not used: the locked arm has no redundant joint to move without moving the tip.)")
         try:
-            self.figure = plot_joints(result)
-            self.plot.value = _png(self.figure)
+            figure = plot_joints(result)
+            png = _png(figure)
             self.scene.animate(result)
             self.view.refresh()
         except Exception as error:  # noqa: BLE001
+            self._clear_throw("No throw shown: this shot could not be drawn (see the message below).")
             self.diagnosis.value += "<br>" + _message(f"(could not draw this shot: {error})", "#b00")
+            return result
+        self.figure, self.plot.value, self._throw_shown = figure, png, True
         return result
 
     # -- display ---------------------------------------------------------------------------------
