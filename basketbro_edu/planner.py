@@ -36,6 +36,17 @@ keeps the cocked and follow-through poses inside the position limits. Among the 
 lowest peak joint-speed ratio over the whole motion (with ``secondary="home"``: the release configuration
 closest to home, in fractions of each joint's range).
 
+``secondary="home"`` (the report's section 6: a pull toward home) means, for the free arm, the null-space
+pull ``ik.toward_home`` in the Newton-Raphson release and ``HOME_GAIN`` along n in qdot_rel ("fixed",
+"min_speed", "clean_entry"), or the feasible release nearest home ("planned"). The locked arm has no null
+space, so for it the pull can only choose among the closed-form branches: every strategy then releases in
+the branch nearest home (for "planned": the feasible one nearest home).
+
+Hoops the shot cannot be aimed at are not plans: a hoop at the release point, or a rim that is not more
+than a ball radius above the floor (a ball could not pass through it). ``hoop_problem`` names them;
+``plan_shot`` and ``simulate_shot`` raise ValueError for such a hoop, ``shot.make_map`` marks it
+"unreachable" with that sentence as the reason and computes the rest.
+
 Whatever the strategy, ``plan_shot`` then executes the chosen motion with the same deterministic tracker and
 flight as ``shot.simulate_shot``, so ``expected_outcome`` is by construction the simulated outcome, and
 ``feasible`` means: the planned motion is within every limit, the tracker never clamped, and the ball went in.
@@ -128,6 +139,26 @@ def options(*, pile=None, strategy="planned", flight_time=None, tracking="clampe
                          f"phase and the follow-through shorter than the third")
     return Options(pile, strategy, flight_time, tracking, durations, rate, spline, secondary, throw_time,
                    follow_through, (n1, n2 - nw, nw, nf, n3 - nf))
+
+
+def hoop_problem(release, centres, floor_z=court.FLOOR_Z):
+    """Why each hoop (N, 3) cannot be aimed at from ``release`` (3,): (N,) sentences, "" for a fine hoop.
+
+    A hoop at the release point has no flight; a rim not more than ``BALL_RADIUS`` above the floor
+    (``floor_z``, m, scalar or (N,)) cannot let the ball through: the floor stops it first.
+
+    >>> hoop_problem(court.DEFAULT_RELEASE, [court.DEFAULT_HOOP, court.DEFAULT_RELEASE, [4.5, 0.0, -1.45]]).tolist()
+    ['', 'the hoop is at the release point (0.80, 0.00, 1.20): move it away', 'the rim (4.50, 0.00, -1.45) is not above the floor: it must be more than a ball radius above it (z > -1.38 m)']
+    """
+    centres = np.asarray(centres, float).reshape(-1, 3)
+    lowest = np.broadcast_to(np.asarray(floor_z, float), (len(centres),)) + court.BALL_RADIUS
+    problem = np.full(len(centres), "", dtype=object)
+    for h in np.flatnonzero(centres[:, 2] <= lowest):
+        problem[h] = (f"the rim {_fmt(centres[h])} is not above the floor: it must be more than a ball radius "
+                      f"above it (z > {lowest[h]:.2f} m)")
+    for h in np.flatnonzero(np.all(centres == release, axis=1)):
+        problem[h] = f"the hoop is at the release point {_fmt(centres[h])}: move it away"
+    return problem
 
 
 def hoop_centres(hoops, name="hoop"):
@@ -294,6 +325,12 @@ def _flight_times(opts, release, hoops, entry_floor):
     return np.concatenate([best[:, None], spread], axis=1), clean
 
 
+def home_distance(arm, Q):
+    """How far configurations Q (..., 4) are from home: max_i |q_i - home_i| / (range of joint i)."""
+    span = np.where(arm.q_max > arm.q_min, arm.q_max - arm.q_min, 1.0)
+    return np.max(np.abs(Q - arm.home) / span, axis=-1)
+
+
 def _newton_release(arm, release, secondary):
     result = ik.solve(arm, release, arm.home, secondary=ik.toward_home(arm) if secondary == "home" else None,
                       start="q0")
@@ -375,6 +412,9 @@ def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
     if opts.strategy == "planned":
         Q = _release_candidates(arm, release)
+    elif arm.lock_prismatic and opts.secondary == "home":  # no null space: the branch nearest home
+        Q = _release_candidates(arm, release)
+        Q = Q[np.argmin(home_distance(arm, Q))][None] if len(Q) else Q
     else:
         q = _newton_release(arm, release, opts.secondary)
         Q = np.empty((0, 4)) if q is None or arm.min_singular_value(q) <= SINGULAR_SIGMA else q[None]
@@ -402,8 +442,7 @@ def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
     peak = ratio.max(-1)
     within = (peak <= 1.0) & np.all(past == 0, axis=-1)
     if opts.secondary == "home" and opts.strategy == "planned":
-        span = np.where(arm.q_max > arm.q_min, arm.q_max - arm.q_min, 1.0)
-        criterion = np.broadcast_to(np.max(np.abs(Q - arm.home) / span, axis=-1), peak.shape)
+        criterion = np.broadcast_to(home_distance(arm, Q), peak.shape)
     else:
         criterion = peak
     # Feasible candidates by the criterion; if none, the one nearest the limits (position first, then speed).
@@ -486,7 +525,9 @@ def outcome_reasons(choice, tracked, picked_up, flies, made, opts):
         elif not picked_up[h]:
             reason[h] = "the arm did not reach the pile in time: move the pile or raise the limits"
         elif not made_possible[h]:
-            reason[h] = "the tip is below the floor at the release instant: raise the release point"
+            reason[h] = (f"the ball's bottom would be below the floor at the release instant (its centre, at the "
+                         f"tip, must be at least a ball radius, {court.BALL_RADIUS:g} m, above it): raise the "
+                         f"release point")
         else:
             reason[h] = ("the motion is within the limits but the ball does not go in (it meets the rim or the "
                          "backboard): try another hoop position")
@@ -504,6 +545,14 @@ def plan_and_execute(arm, release, hoop, opts):
     from .hoop import hoops_facing
 
     centres, objects = hoop_centres(hoop)
+    floor_z = objects[0].floor_z if objects else court.FLOOR_Z
+    if np.all(centres[0] == release):
+        raise ValueError(f"hoop must differ from release (a shot needs somewhere to go), got hoop == release == "
+                         f"{release.tolist()}")
+    if centres[0, 2] <= floor_z + court.BALL_RADIUS:
+        raise ValueError(f"hoop must be above the floor: the rim must be more than a ball radius above it "
+                         f"(z > {floor_z + court.BALL_RADIUS:.2f} m) for the ball to pass through, got z = "
+                         f"{centres[0, 2]!r}")
     hoop_object = objects[0] if objects else hoops_facing(centres, release)[0]
     choice = choose(arm, release, centres, opts, entry_floor_of([hoop_object]))
     tracked, position, velocity, picked_up, flies = execute(arm, opts, choice, record=True)
@@ -540,8 +589,11 @@ def plan_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=
 
     Options: ``pile`` (3,) m (default ``court.DEFAULT_PILE``), ``strategy`` one of ``STRATEGIES``,
     ``flight_time`` s (strategy "fixed" only, default 1 s), ``tracking`` "clamped" or "ideal", ``durations``
-    three phase durations s, ``rate`` Hz, ``spline`` "cubic" or "quintic", ``secondary`` None or "home",
-    ``throw_time`` and ``follow_through`` s. An unreachable release or pile is not an error: the plan says so.
+    three phase durations s, ``rate`` Hz, ``spline`` "cubic" or "quintic", ``secondary`` None or "home" (a
+    pull toward home: the null space for the free arm, the branch nearest home for the locked arm, for every
+    strategy; module docstring), ``throw_time`` and ``follow_through`` s. An unreachable release or pile is
+    not an error: the plan says so. A hoop at the release point, or a rim not more than a ball radius above the
+    floor, is: ValueError naming ``hoop``.
 
     >>> from basketbro_edu import Arm
     >>> plan = plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)

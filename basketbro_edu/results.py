@@ -32,7 +32,7 @@ class IKResult:
 class Event:
     """Something that happened at time ``t`` (s) with the ball's centre at ``position`` (m).
 
-    Kinds: "pickup", "release", "rim", "backboard", "made", "floor", "stuck", "out_of_time".
+    Kinds: "pickup", "release", "rim", "backboard", "made", "floor", "stuck", "out_of_time", "missed".
     ``normal`` is the unit contact normal for "rim" and "backboard", else None.
     """
 

@@ -20,8 +20,8 @@ from . import court
 from ._checks import as_vector
 from .arm import JOINT_NAMES
 from .hoop import hoops_facing
-from .planner import (FOLLOW_THROUGH, PICKUP_SEGMENT, RELEASE_SEGMENT, THROW_TIME, check_arm, choose, entry_floor_of, execute,
-                      hoop_centres, options, outcome_reasons, plan_and_execute)
+from .planner import (FOLLOW_THROUGH, PICKUP_SEGMENT, RELEASE_SEGMENT, THROW_TIME, check_arm, choose, entry_floor_of,
+                      execute, hoop_centres, hoop_problem, options, outcome_reasons, plan_and_execute)
 from .results import Event, ShotResult
 
 
@@ -42,6 +42,14 @@ def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
         velocity[i_rel + 1:] = flight.velocity[j]
         state[i_rel + 1:] = np.where(np.arange(K - i_rel - 1) + 1 < len(flight.t), flight.state[j], "done")
     return position, velocity, state
+
+
+def _missed_event(events, t_pickup, pile):
+    """The "missed" event, where the miss was decided: the flight's end (the floor, or out of time), else the
+    release (the ball cannot leave the tip above the floor), else the pickup instant (it stays on the pile)."""
+    if events and events[-1].kind in ("floor", "out_of_time", "release"):
+        return Event("missed", events[-1].t, events[-1].position.copy())
+    return Event("missed", t_pickup, pile.copy())
 
 
 #: Release-velocity error (m/s) below which a clamped throw counts as recovered in the diagnosis: a
@@ -113,6 +121,8 @@ def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_t
         events.append(Event("release", float(t[i_rel]), p_rel.copy()))
         if flight is not None:
             events.extend(flight.events)
+    if plan.expected_outcome == "missed":
+        events.append(_missed_event(events, float(t[i_pick]), opts.pile))
     error = float(np.linalg.norm(v_rel - plan.v0)) if thrown else 0.0
     diagnosis = _diagnosis(plan, flight, saturated, t, error, float(np.linalg.norm(v_rel)))
     return ShotResult(
@@ -132,7 +142,8 @@ def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_t
 class MakeMap:
     """Outcomes of throws from one release point into N hoop positions.
 
-    ``hoops`` (N, 3) centres in m; ``outcome`` (N,) "made" / "missed" / "unreachable"; ``feasible`` (N,) as
+    ``hoops`` (N, 3) centres in m; ``outcome`` (N,) "made" / "missed" / "unreachable" ("unreachable" also for
+    a hoop that cannot be aimed at: at the release point, or a rim too near the floor); ``feasible`` (N,) as
     ``ShotPlan.feasible``; ``reason`` (N,) the planner's sentence ("" when feasible); ``release_speed`` (N,)
     |v0| in m/s (nan when nothing is thrown); ``peak_speed_ratio`` (N,) the largest joint's
     max |qdot| / qdot_max over the planned motion.
@@ -149,7 +160,15 @@ class MakeMap:
     lock_prismatic: bool
 
 
+#: Hoops per batch of ``make_map``: big enough for the arrays to pay, small enough for a progress bar.
+CHUNK = 1000
+#: ``progress=None`` draws the bar when the map spans more than this many chunks (with ``CHUNK``: more than
+#: 4,000 hoops, some four seconds; a 10,000-hoop map updates it ten times).
+LONG_MAP_CHUNKS = 4
+
+
 def _progress(done, total, width=30):
+    """Draw the text bar ``make map [####------] done/total hoops`` on stderr (a new line when complete)."""
     stream = sys.stderr
     filled = int(width * done / total)
     stream.write(f"\rmake map [{'#' * filled}{'-' * (width - filled)}] {done}/{total} hoops")
@@ -158,19 +177,26 @@ def _progress(done, total, width=30):
     stream.flush()
 
 
-def make_map(arm, release, hoops, *, progress=False, chunk=2500, pile=None, strategy="planned", flight_time=None,
+def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, pile=None, strategy="planned", flight_time=None,
              tracking="clamped", durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic",
              secondary=None, throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
     """Classify the throws from ``release`` (3,) into every hoop of ``hoops`` ((N, 3) centres or Hoops).
 
     Same options as ``simulate_shot``; the outcome per hoop equals ``simulate_shot``'s. Centres become default
-    Hoops whose backboards face the release point (``hoop.hoops_facing``); Hoops are used as given. ``progress=True``
-    draws a text progress bar on stderr, updated every ``chunk`` hoops.
+    Hoops whose backboards face the release point (``hoop.hoops_facing``); Hoops are used as given. The hoops
+    run in batches of ``chunk``. ``progress``: None (default) draws a text progress bar on stderr when the map
+    spans more than ``LONG_MAP_CHUNKS`` chunks, True always, False never; it is updated after every chunk.
+
+    A hoop ``simulate_shot`` would refuse (at the release point, or a rim not more than a ball radius above
+    the floor: ``planner.hoop_problem``) does not stop the map: its outcome is "unreachable" and its reason says
+    why; the other hoops are computed.
 
     >>> from basketbro_edu import Arm
     >>> result = make_map(Arm(), court.DEFAULT_RELEASE, [court.DEFAULT_HOOP, [30.0, 0.0, 1.55]])
     >>> result.outcome.tolist()
     ['made', 'missed']
+    >>> make_map(Arm(), court.DEFAULT_RELEASE, [court.DEFAULT_RELEASE]).reason.tolist()
+    ['the hoop is at the release point (0.80, 0.00, 1.20): move it away']
     """
     from .flight import fly_outcomes
 
@@ -180,31 +206,38 @@ def make_map(arm, release, hoops, *, progress=False, chunk=2500, pile=None, stra
     release = as_vector(release, "release")
     arm = check_arm(arm)
     centres, objects = hoop_centres(hoops, "hoops")
-    if isinstance(progress, (bool, np.bool_)) is False:
-        raise ValueError(f"progress must be True or False, got {progress!r}")
+    if progress is not None and not isinstance(progress, (bool, np.bool_)):
+        raise ValueError(f"progress must be None (automatic), True or False, got {progress!r}")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive number of hoops, got {chunk!r}")
     N = len(centres)
+    if progress is None:
+        progress = N > LONG_MAP_CHUNKS * chunk
     floor = entry_floor_of(objects)
-    outcome = np.empty(N, dtype=object)
+    outcome = np.full(N, "unreachable", dtype=object)
     feasible = np.zeros(N, dtype=bool)
-    reason = np.empty(N, dtype=object)
+    reason = hoop_problem(release, centres, [h.floor_z for h in objects] if objects else court.FLOOR_Z)
     speed = np.full(N, np.nan)
     peak = np.full(N, np.nan)
+    if progress:
+        _progress(0, N)
     for start in range(0, N, chunk):
-        part = slice(start, min(start + chunk, N))
-        choice = choose(arm, release, centres[part], opts, floor)
-        tracked, position, velocity, picked_up, fly = execute(arm, opts, choice, record=False)
-        made = np.zeros(len(fly), dtype=bool)
-        if fly.any():
-            targets = ([objects[part][i] for i in np.flatnonzero(fly)] if objects
-                       else hoops_facing(centres[part][fly], release))
-            made[fly] = np.asarray(fly_outcomes(position[fly], velocity[fly], targets)[0], dtype=bool)
-        outcome[part], feasible[part], reason[part] = outcome_reasons(choice, tracked, picked_up, fly, made, opts)
-        thrown = choice.status != "unreachable"
-        speed[part] = np.where(thrown, np.linalg.norm(choice.v0, axis=-1), np.nan)
-        peak[part] = np.where(thrown, choice.peak_speed_ratio.max(-1), np.nan)
+        part = np.arange(start, min(start + chunk, N))
+        part = part[reason[part] == ""]  # the hoops that can be aimed at
+        if len(part):
+            choice = choose(arm, release, centres[part], opts, floor)
+            tracked, position, velocity, picked_up, fly = execute(arm, opts, choice, record=False)
+            made = np.zeros(len(fly), dtype=bool)
+            if fly.any():
+                targets = ([objects[i] for i in part[fly]] if objects
+                           else hoops_facing(centres[part][fly], release))
+                made[fly] = np.asarray(fly_outcomes(position[fly], velocity[fly], targets)[0], dtype=bool)
+            outcome[part], feasible[part], reason[part] = outcome_reasons(choice, tracked, picked_up, fly, made,
+                                                                          opts)
+            thrown = choice.status != "unreachable"
+            speed[part] = np.where(thrown, np.linalg.norm(choice.v0, axis=-1), np.nan)
+            peak[part] = np.where(thrown, choice.peak_speed_ratio.max(-1), np.nan)
         if progress:
-            _progress(part.stop, N)
+            _progress(min(start + chunk, N), N)
     return MakeMap(release.copy(), centres.copy(), outcome.astype(str), feasible, reason.astype(str), speed, peak,
                    opts.strategy, arm.lock_prismatic)

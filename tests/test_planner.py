@@ -168,3 +168,46 @@ def test_bad_positions_are_rejected_by_name(release, hoop, name):
 def test_the_arm_must_be_an_arm():
     with pytest.raises(ValueError, match="arm"):
         plan_shot("arm", court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+
+
+@pytest.mark.parametrize("strategy", ["planned", "fixed", "min_speed", "clean_entry"])
+def test_the_locked_arm_pulled_toward_home_releases_in_the_branch_nearest_home_for_every_strategy(strategy):
+    from basketbro_edu import ik
+    from basketbro_edu.planner import home_distance
+
+    arm = Arm(lock_prismatic=True)
+    plan = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy, secondary="home")
+    branches = ik.solutions(arm, court.DEFAULT_RELEASE).configurations
+    assert len(branches) > 1
+    np.testing.assert_allclose(plan.q_rel, branches[np.argmin(home_distance(arm, branches))], atol=1e-12)
+    result = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy, secondary="home")
+    assert result.outcome == plan.expected_outcome
+
+
+def test_a_ball_that_would_start_below_the_floor_is_said_so_not_the_tip():
+    # the tip 0.06 m above the floor: the ball's centre is there, its bottom 0.06 m below the floor
+    release = [1.2, 0.0, court.FLOOR_Z + 0.06]
+    result = simulate_shot(Arm(qdot_max=[50.0] * 4), release, court.DEFAULT_HOOP)
+    assert result.outcome == "missed"
+    assert "tip is below" not in result.plan.reason
+    assert result.plan.reason.startswith("the ball's bottom would be below the floor")
+    assert result.plan.reason.endswith("raise the release point")
+    i = np.searchsorted(result.t, result.t_release)
+    assert result.tip[i, 2] > court.FLOOR_Z > result.tip[i, 2] - court.BALL_RADIUS
+    assert [e.kind for e in result.events] == ["pickup", "release", "missed"]
+
+
+@pytest.mark.parametrize("function", [plan_shot, simulate_shot])
+@pytest.mark.parametrize("release", [court.DEFAULT_RELEASE, [0.0, 0.0, 2.31]])  # reachable, and not (locked)
+def test_a_hoop_at_the_release_point_or_on_the_floor_is_a_value_error_naming_hoop(function, release):
+    from basketbro_edu.hoop import Hoop
+
+    arm = Arm(lock_prismatic=True)
+    with pytest.raises(ValueError, match="hoop must differ from release"):
+        function(arm, release, release)
+    for hoop in ([4.5, 0.0, court.FLOOR_Z - 0.5], [4.5, 0.0, court.FLOOR_Z + court.BALL_RADIUS],
+                 Hoop([4.5, 0.0, 0.0], floor_z=0.0)):
+        with pytest.raises(ValueError, match="hoop must be above the floor"):
+            function(arm, release, hoop)
+    # a rim just high enough is a shot
+    assert function(arm, release, [4.5, 0.0, court.FLOOR_Z + court.BALL_RADIUS + 0.01]) is not None

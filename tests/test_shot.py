@@ -6,7 +6,7 @@ import pytest
 from basketbro_edu import court, ik
 from basketbro_edu.arm import Arm
 from basketbro_edu.planner import choose, entry_floor_of, execute, options, plan_shot
-from basketbro_edu.shot import MakeMap, make_map, simulate_shot
+from basketbro_edu.shot import CHUNK, LONG_MAP_CHUNKS, MakeMap, make_map, simulate_shot
 
 MODES = [False, True]
 GENEROUS = [50.0, 50.0, 50.0, 50.0]
@@ -226,3 +226,54 @@ def test_a_hoop_object_is_used_as_given():
     assert result.hoop is shoulder_facing
     assert result.outcome == "missed" and "backboard" in [e.kind for e in result.events]
     assert make_map(arm, release, [shoulder_facing]).outcome.tolist() == ["missed"]
+
+
+def test_progress_by_default_draws_the_bar_on_long_maps_and_not_on_short_ones(capsys):
+    arm, release = Arm(), court.DEFAULT_RELEASE
+    long = np.tile(court.DEFAULT_HOOP, (LONG_MAP_CHUNKS * 2 + 1, 1)) + np.linspace(0, 1, LONG_MAP_CHUNKS * 2 + 1)[:, None]
+    make_map(arm, release, long, chunk=2)
+    err = capsys.readouterr().err
+    done = [int(part.split("/")[0].split()[-1]) for part in err.split("\r")[1:]]
+    assert done == [0, *range(2, len(long), 2), len(long)]  # updated after every chunk
+    assert err.endswith(f"{len(long)}/{len(long)} hoops\n")
+    make_map(arm, release, long[:-1], chunk=2)  # LONG_MAP_CHUNKS chunks: short
+    assert capsys.readouterr().err == ""
+    make_map(arm, release, long[:3], chunk=2, progress=True)
+    assert "3/3 hoops" in capsys.readouterr().err
+    make_map(arm, release, long, chunk=2, progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_a_long_map_with_the_default_chunk_updates_the_bar_several_times(capsys):
+    # 10,000 hoops lying on the floor: each is refused without a throw, so the map is quick to run
+    hoops = np.tile([4.5, 0.0, court.FLOOR_Z], (10_000, 1))
+    result = make_map(Arm(), court.DEFAULT_RELEASE, hoops)
+    assert np.all(result.outcome == "unreachable")
+    assert capsys.readouterr().err.count("\r") >= 5 and 10_000 > LONG_MAP_CHUNKS * CHUNK
+
+
+def test_make_map_marks_a_hoop_it_cannot_aim_at_and_computes_the_rest():
+    arm, release = Arm(), court.DEFAULT_RELEASE
+    good = np.array([court.DEFAULT_HOOP, court.DEFAULT_HOOP + [0.5, 0.5, 0.0]])
+    hoops = np.array([good[0], release, [4.5, 0.0, court.FLOOR_Z - 0.2], good[1]])
+    result = make_map(arm, release, hoops, chunk=3)
+    assert result.outcome.tolist() == ["made", "unreachable", "unreachable", "made"]
+    assert "release point" in result.reason[1] and result.reason[1].endswith("move it away")
+    assert "is not above the floor" in result.reason[2]
+    assert np.all(np.isnan(result.release_speed[1:3])) and not result.feasible[1:3].any()
+    alone = make_map(arm, release, good)
+    np.testing.assert_array_equal(result.outcome[[0, 3]], alone.outcome)
+    np.testing.assert_array_equal(result.release_speed[[0, 3]], alone.release_speed)
+
+
+def test_a_missed_shot_ends_its_events_with_the_miss_and_a_made_one_with_the_make():
+    missed = simulate_shot(Arm(), court.DEFAULT_RELEASE, [court.DEFAULT_RELEASE[0] + 28.0, 0.0, 1.55])
+    assert missed.outcome == "missed"
+    kinds = [e.kind for e in missed.events]
+    assert kinds[-1] == "missed" and kinds[-2] in ("floor", "out_of_time") and "made" not in kinds
+    assert missed.events[-1].t == missed.events[-2].t
+    np.testing.assert_array_equal(missed.events[-1].position, missed.events[-2].position)
+    made = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert [e.kind for e in made.events][-1] == "made" and "missed" not in [e.kind for e in made.events]
+    unreachable = simulate_shot(Arm(lock_prismatic=True), [0.0, 0.0, 2.31], court.DEFAULT_HOOP)
+    assert unreachable.events == ()
