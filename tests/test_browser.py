@@ -21,7 +21,6 @@ import matplotlib.colors as mcolors
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
-from scipy import ndimage
 
 from basketbro_edu import Arm, court
 from basketbro_edu.shot import simulate_shot
@@ -73,6 +72,16 @@ def orange_mask(rgb):
     """Pixels of the basketball's orange (hue, saturation and value as in ``colour_fraction``)."""
     hsv = mcolors.rgb_to_hsv(np.clip(rgb[..., :3], 0.0, 1.0))
     return (hsv[..., 0] >= ORANGE[0]) & (hsv[..., 0] <= ORANGE[1]) & (hsv[..., 1] >= 0.5) & (hsv[..., 2] >= 0.25)
+
+
+def dilate(mask, pixels):
+    """``mask`` grown by ``pixels`` in every direction (a square neighbourhood)."""
+    padded = np.pad(mask, pixels)
+    grown = np.zeros_like(mask)
+    for dy in range(2 * pixels + 1):
+        for dx in range(2 * pixels + 1):
+            grown |= padded[dy:dy + mask.shape[0], dx:dx + mask.shape[1]]
+    return grown
 
 
 WIDTH, HEIGHT, FOV_DEG = 800, 600, 75.0  # the window size above and three.js's default camera in meshcat
@@ -158,14 +167,11 @@ def test_the_thrown_ball_rendered_in_flight_not_just_the_pile(frames, result):
     # Early, the orange is the pile (with the ball still lying in it), where the camera sees the pile.
     rows, cols = np.nonzero(early)
     assert np.hypot(cols.mean() - pile[0], rows.mean() - pile[1]) < 25, "the pile is not where it should be"
-    # Late, a ball-sized blob of orange has appeared where there was none: the thrown ball.
-    appeared = late & ~ndimage.binary_dilation(early, iterations=3)
-    labels, count = ndimage.label(appeared)
-    assert count > 0, "no orange appeared between the two frames: the thrown ball did not move"
-    sizes = ndimage.sum(appeared, labels, range(1, count + 1))
-    biggest = int(np.argmax(sizes)) + 1
-    assert sizes[biggest - 1] >= 80, f"the new orange is {sizes[biggest - 1]:.0f} pixels, not a ball"
-    row, col = ndimage.center_of_mass(labels == biggest)
+    # Late, a ball-sized patch of orange has appeared where there was none: the thrown ball.
+    rows, cols = np.nonzero(late & ~dilate(early, 3))
+    assert len(rows) >= 80, f"{len(rows)} new orange pixels, not a ball: the thrown ball did not show up in flight"
+    row, col = np.median(rows), np.median(cols)
+    assert np.mean(np.hypot(cols - col, rows - row) < 30) > 0.9, "the new orange is scattered, not one ball"
     # It lies on the projected flight (the ball in the air after the release), far from the pile.
     t, ball = np.asarray(result.t), np.asarray(result.ball_position)
     airborne = (t >= result.t_release) & (ball[:, 2] > court.FLOOR_Z + 2 * court.BALL_RADIUS)
