@@ -237,3 +237,11 @@ def test_the_locked_arm_with_the_secondary_task_on_gets_a_note_not_a_traceback(l
     assert "secondary task was not used" in lab.diagnosis.value
     lab.lock.value = False
     assert not lab.secondary.disabled and lab.options()["secondary"] == "home"
+
+
+def test_the_preview_draws_the_board_behind_the_rim_as_seen_from_the_release(tmp_path):
+    lab = ShotLab(backend="static", page=tmp_path / "lab.html")
+    lab.release_sliders[0].value, lab.hoop_sliders[0].value = 3.0, 0.5  # the hoop between release and shoulder
+    drawn = lab.scene.hoop
+    assert drawn.backboard_center[0] < drawn.center[0]  # behind the rim from x = 3 is toward -x
+    lab.close()

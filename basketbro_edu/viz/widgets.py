@@ -182,7 +182,7 @@ class ShotLab:
                 self._throw_shown = False
                 self.scene.clear_animation()
             self.scene.set_release(self.release)
-            self.scene.set_hoop(self.hoop)
+            self.scene.set_hoop(self._hoop_seen_from_release())
         except Exception as error:  # noqa: BLE001
             problem = error
         try:
@@ -193,6 +193,12 @@ class ShotLab:
         if problem is not None:
             self.outcome.value = _message(f"Cannot draw this scene: {problem}", "#b00")
 
+    def _hoop_seen_from_release(self):
+        """The hoop as a shot will build it: its board behind the rim as seen from the release point."""
+        from ..hoop import hoops_facing
+
+        return hoops_facing([self.hoop], self.release)[0]
+
     def _clear_throw(self, notice):
         """Take the previous throw off the screen: no joint plot; the 3D view shows the markers, no throw."""
         self.figure = None
@@ -200,9 +206,10 @@ class ShotLab:
         self._throw_shown = False
         try:
             self.scene.clear_animation()
-            for draw, where in ((self.scene.set_release, "release"), (self.scene.set_hoop, "hoop")):
+            for draw, marker in ((self.scene.set_release, lambda: self.release),
+                                 (self.scene.set_hoop, self._hoop_seen_from_release)):
                 try:
-                    draw(getattr(self, where))
+                    draw(marker())
                 except ValueError:  # e.g. a NaN slider: that marker stays where it was last drawn
                     pass
             self.view.refresh(notice)
