@@ -52,7 +52,8 @@ def _ik(args) -> int:
     print(f"{args.method} from the closed-form seed: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
     if result.reason == "unreachable":
         limit = 2.0 if arm.lock_prismatic else 5.0
-        print(f"The target is outside the workspace (|p| > {limit:g} m): move it closer to the shoulder.")
+        print(f"The target is outside the workspace (|p| > {limit:g} m): the nearest pose still misses it by "
+              f"{result.error:.3f} m. Move it closer to the shoulder.")
         return 1
     print(f"q = {_fmt_q(result.q)}")
     family = arm.ik_solutions(p)

@@ -335,6 +335,22 @@ def _reachable(xp, arm, L, x, y, z):
     return inside, rho
 
 
+def _closest_reachable(xp, arm, L, x, y, z, rho, q0):
+    """For unreachable targets: the closed-form pose whose tip is the workspace point nearest the target.
+
+    The target is moved along its ray from the shoulder onto the nearest workspace sphere (radius
+    ``rho_max`` or ``rho_min``), so |fk(q) - p| is how far outside the workspace p lies. Where no branch fits
+    revolute limits narrower than a full turn, q0 is kept. Floats (xp = ``_Floats``) or (N,) arrays.
+    """
+    rho_near = xp.minimum(xp.maximum(rho, L.rho_min), L.rho_max)
+    scale = rho_near / xp.maximum(rho, 1e-300)
+    x_near = xp.where(rho > 0.0, x * scale, rho_near)  # a target at the shoulder: the ray along +x
+    (pan, tilt, d, elbow), found = _nearest(xp, arm, L, x_near, y * scale, z * scale, rho_near, q0)
+    if found is None:
+        return pan, tilt, d, elbow
+    return tuple(xp.where(found, a, b) for a, b in zip((pan, tilt, d, elbow), q0))
+
+
 def _reachable_rows(arm, P):
     """Reachability (N,) bool and the distances rho (N,) in m for targets P (N, 3)."""
     return _reachable(np, arm, _limits(arm), *P.T)
@@ -650,7 +666,7 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
     q_start = L.home if q0 is None else tuple(_starts(arm, q0, 1)[0].tolist())
     inside, rho = _reachable(_Floats, arm, L, *target)
     if not inside:
-        q = np.array(q_start)
+        q = np.array(_closest_reachable(_Floats, arm, L, *target, rho, q_start), dtype=np.float64)
         error = float(np.linalg.norm(arm.fk(q) - p))
         return IKResult(q, False, 0, error, "unreachable", q[None].copy())
     if start == "closed_form":
@@ -672,7 +688,8 @@ def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100
     """``solve`` for N targets at once, points (N, 3) in m (or (3,)); returns an ``IKBatch``.
 
     The same step as ``solve`` on stacked arrays. q0 is None (home), (4,) for every target or (N, 4).
-    Unreachable rows keep their start, with reason "unreachable" and 0 iterations.
+    Unreachable rows get the pose nearest the target (its ``error`` is how far outside the workspace the
+    target lies), with reason "unreachable" and 0 iterations.
 
     >>> from basketbro_edu import Arm
     >>> batch = solve_many(Arm(), [[1.0, 2.0, 0.5], [0.0, 0.0, 6.0]])
@@ -689,6 +706,8 @@ def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100
     reason = np.full(n, _UNREACHABLE, dtype=np.int8)
     out = np.flatnonzero(~reach)
     if out.size:
+        near = _closest_reachable(np, arm, _limits(arm), *P[out].T, rho[out], Q[out].T)
+        Q[out] = np.column_stack(np.broadcast_arrays(*near))
         error[out] = np.linalg.norm(arm.fk(Q[out]) - P[out], axis=-1)
     if out.size < n:
         k = np.flatnonzero(reach)

@@ -408,3 +408,18 @@ def test_single_and_batch_agree_from_the_closed_form_start(arm):
         np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
         assert single.iterations == batch.iterations[i]
     np.testing.assert_array_equal(arm.reachable(P), [arm.reachable(p) for p in P])
+
+
+@pytest.mark.parametrize("arm, radius", [(FREE, 5.0), (LOCKED, 2.0)], ids=["free", "locked"])
+def test_an_unreachable_target_gets_the_nearest_pose_and_how_far_outside_it_lies(arm, radius):
+    P = random_points(200, radius * 1.01, radius * 3.0, seed=31)
+    rho = np.linalg.norm(P, axis=1)
+    batch = ik.solve_many(arm, P)
+    assert np.all(batch.reason == "unreachable") and np.all(batch.iterations == 0)
+    np.testing.assert_allclose(batch.error, rho - radius, atol=1e-9)
+    np.testing.assert_allclose(arm.fk(batch.q), P * (radius / rho)[:, None], atol=1e-9)  # on the ray to p
+    assert np.all(arm.within_limits(batch.q))
+    for i in range(0, 200, 37):
+        single = ik.solve(arm, P[i])
+        assert single.reason == "unreachable" and abs(single.error - (rho[i] - radius)) < 1e-9
+        np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
