@@ -155,16 +155,14 @@ class Arm:
     def manipulability(self, q):
         """Yoshikawa's manipulability sqrt(det(J J^T)) over the active joints; 0 exactly on a singular set.
 
-        For the locked arm J is square and this is |det J|.
+        Computed as the product of J's singular values, which equals sqrt(det(J J^T)) (|det J| for the
+        locked arm's square J) but stays accurate near the singular sets, where the determinant of J J^T
+        cancels to rounding noise (about 1e-8 after the square root).
 
         >>> round(float(Arm().manipulability([0.0, 0.0, 0.0, np.pi / 2])) ** 2, 12)
         2.0
         """
-        Ja = self.active_jacobian(q)
-        if Ja.shape[-1] == Ja.shape[-2]:  # |det J| directly: sqrt(det(J J^T)) would turn rounding into ~1e-8
-            return np.abs(np.linalg.det(Ja))
-        det = np.linalg.det(Ja @ np.swapaxes(Ja, -1, -2))
-        return np.sqrt(np.maximum(det, 0.0))
+        return np.prod(np.linalg.svd(self.active_jacobian(q), compute_uv=False), axis=-1)
 
     def min_singular_value(self, q):
         """The smallest singular value of J over the active joints, in m per unit joint motion.
