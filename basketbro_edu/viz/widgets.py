@@ -89,7 +89,24 @@ def _slider(description, low, high, value, step):
                                style={"description_width": "initial"})
 
 
-class ShotLab:
+class _Panel:
+    """What the lab and the pendant share: shown by Jupyter as their ``widget``, closed with their scene."""
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    def display(self):
+        from IPython.display import display
+
+        display(self.widget)
+
+    def close(self):
+        """Close the widgets and stop the scene's live server, if any."""
+        self.widget.close()
+        self.scene.close()
+
+
+class ShotLab(_Panel):
     """Sliders for the release point and the hoop, options, a Shoot button, the outcome, the plot and the 3D view.
 
     Parameters
@@ -253,23 +270,9 @@ class ShotLab:
         self.figure, self.plot.value, self._throw_shown = figure, png, True
         return result
 
-    # -- display ---------------------------------------------------------------------------------
-
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
-    def display(self):
-        from IPython.display import display
-
-        display(self.widget)
-
-    def close(self):
-        """Close the widgets and stop the scene's live server, if any."""
-        self.widget.close()
-        self.scene.close()
 
 
-class JointSliders:
+class JointSliders(_Panel):
     """A teach pendant: one slider per joint; the arm in the 3D view and the tip coordinates follow.
 
     ``q`` is the current joint vector; ``tip`` the text showing fk(q) (m) and the manipulability.
@@ -313,14 +316,3 @@ class JointSliders:
         except Exception as error:  # noqa: BLE001
             self.tip.value = _message(f"Cannot show this configuration: {error}", "#b00")
 
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
-    def display(self):
-        from IPython.display import display
-
-        display(self.widget)
-
-    def close(self):
-        self.widget.close()
-        self.scene.close()
