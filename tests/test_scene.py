@@ -241,6 +241,8 @@ def test_the_static_scene_displays_by_reference_to_a_written_file(tmp_path, monk
     assert pages[0].stat().st_size > 500_000
     assert f'src="_output/{pages[0].name}"' in shown._repr_html_()
     assert len(shown._repr_html_()) < 1000  # the notebook keeps a reference, not the page
+    # A stored output opened before the cell runs has no page behind it: the output says so.
+    assert f'href="_output/{pages[0].name}"' in shown._repr_html_() and "run the cell" in shown._repr_html_()
     second.show()
     first.show()  # each scene keeps its own page
     assert len(list((tmp_path / "_output").iterdir())) == 2

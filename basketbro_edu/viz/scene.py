@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import atexit
 import base64
+import html
 import os
 import subprocess
 import sys
@@ -617,7 +618,13 @@ class Scene:
                 self._page = output_page(f"scene{Scene._pages_written}")
             path = self._page
         path = self.save(path)
-        return HTML(IFrame(path.as_posix(), width="100%", height=height)._repr_html_())
+        # The page is not committed with the notebook: say where it is and how to get it back, so a stored
+        # output opened before the cell runs explains its empty frame.
+        src = html.escape(path.as_posix(), quote=True)
+        caption = (f'<p style="font-size: smaller; color: #555">3D view: <a href="{src}" target="_blank">{src}</a>, '
+                   "written when this cell runs (run the cell to create it; the page also plays on its own in a "
+                   "browser).</p>")
+        return HTML(IFrame(path.as_posix(), width="100%", height=height)._repr_html_() + caption)
 
     def _ipython_display_(self):
         from IPython.display import display
