@@ -1,4 +1,4 @@
-"""The teaching notebooks keep the shape issue 6 asks of them.
+"""The teaching notebooks keep the shape of a lesson.
 
 Every notebook in ``notebooks/`` opens with what you will learn, ends with things to try, pins at least one
 teaching result for nbval (``# NBVAL_CHECK_OUTPUT``), offers a widget, is committed small and with clean
@@ -14,10 +14,10 @@ import pytest
 
 NOTEBOOKS_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOKS_DIR.glob("*.ipynb"))
-#: The course: one notebook per prefix 00 to 08.
-PREFIXES = [f"{k:02d}" for k in range(9)]
+#: The course: one notebook per prefix 00 to 09.
+PREFIXES = [f"{k:02d}" for k in range(10)]
 #: Notebooks that must show the arm in meshcat (the scene, a saved animation or Scene.animate).
-MESHCAT_PREFIXES = ("00", "02", "03", "06", "07")
+MESHCAT_PREFIXES = ("00", "02", "03", "07", "08")
 WIDGET_WORDS = ("ShotLab", "JointSliders", "interact", "ipywidgets")
 MESHCAT_WORDS = ("Scene", "save_animation", "animate")
 MAX_BYTES = 1_000_000
@@ -45,10 +45,10 @@ def _outputs(notebook):
         yield from cell.get("outputs", [])
 
 
-def test_the_course_has_exactly_the_nine_notebooks():
+def test_the_course_has_exactly_the_ten_notebooks():
     names = [path.name for path in NOTEBOOKS]
     prefixes = [name[:2] for name in names]
-    assert all(re.fullmatch(r"0[0-8]_[a-z0-9_]+\.ipynb", name) for name in names), names
+    assert all(re.fullmatch(r"0[0-9]_[a-z0-9_]+\.ipynb", name) for name in names), names
     assert sorted(prefixes) == PREFIXES, f"expected one notebook for each of {PREFIXES}, got {names}"
 
 
