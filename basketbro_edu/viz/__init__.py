@@ -2,6 +2,7 @@
 
 - ``viz.plots``    joint plots, the ball's flight, workspace slices, singularity maps, make maps (matplotlib)
 - ``viz.scene``    the arm, ball, pile and hoop in meshcat; ``Scene.animate(result)`` plays a ``ShotResult``
+- ``viz.windows``  where the scene is drawn: the live meshcat server or the server-less recorder, and the pages
 - ``viz.widgets``  ``ShotLab`` (sliders + Shoot button) and ``JointSliders`` (a teach pendant)
 
 Everything here reads results; nothing recomputes physics. Importing ``basketbro_edu.viz`` loads neither
@@ -18,7 +19,7 @@ from importlib import import_module
 # Public name -> module that defines it, loaded on first access.
 _EXPORTS = {
     "Scene": "scene",
-    "StaticWindow": "scene",
+    "StaticWindow": "windows",
     "save_animation": "scene",
     "plot_joints": "plots",
     "plot_flight": "plots",
@@ -37,7 +38,7 @@ def __getattr__(name):
         value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value
         return value
-    if name in ("plots", "scene", "widgets"):
+    if name in ("plots", "scene", "widgets", "windows"):
         return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'basketbro_edu.viz' has no attribute {name!r}")
 

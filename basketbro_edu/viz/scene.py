@@ -8,18 +8,9 @@ The scene graph mirrors the joint chain, so one transform per joint moves everyt
     basketbro/arm/pan/tilt/elbow           Tx(1 + d) Ry(-theta_elbow)
     basketbro/ball                         T(ball position)     read from the ShotResult, never recomputed
 
-Two backends behind one interface (``Scene(backend=...)``):
-
-- ``"live"``: a meshcat server process (HTTP on 127.0.0.1 only) for class use. It is started through a
-  small wrapper that exits as soon as its parent (the notebook kernel or the script) is gone, even when
-  the parent was SIGKILLed; ``Scene.close()`` and interpreter exit terminate it.
-- ``"static"``: ``StaticWindow`` records every command in-process into a ``meshcat.servers.tree.SceneTree``
-  and writes the same standalone page the server's ``static_html`` gives: the viewer bundle inlined and
-  each command as base64 data. No subprocess, no socket, no port.
-- ``"auto"`` (default): ``$BASKETBRO_VIEWER`` (``live`` or ``static``) if set; else static under the test
-  suite (``BASKETBRO_UNDER_TEST=1``) and in hosted notebooks whose browser cannot reach the kernel's
-  localhost (Colab, JupyterHub, Binder, Kaggle); else live, falling back to static if the server does
-  not start.
+The scene draws through a meshcat window chosen by ``Scene(backend=...)``: ``"live"`` (a meshcat server on
+127.0.0.1), ``"static"`` (recorded in-process, no server) or ``"auto"``; the windows, the rules of the
+choice and the pages written live in ``basketbro_edu.viz.windows``.
 
 Every transform handed to meshcat is a float64 ndarray: its vendored ``transformations.py`` and umsgpack
 fail on lists and float32 arrays under numpy 2.
@@ -27,11 +18,7 @@ fail on lists and float32 arrays under numpy 2.
 
 from __future__ import annotations
 
-import atexit
-import base64
 import html
-import os
-import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -39,11 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import court
-from .._checks import as_choice, as_scalar, as_vector
-from ..arm import D_MAX, LOWER_ARM, UPPER_ARM, Arm
-from . import _shown, as_hoop, as_shot_result
-
-BACKENDS = ("auto", "live", "static")
+from .._checks import as_scalar, as_vector
+from ..arm import LOWER_ARM, UPPER_ARM, Arm
+from . import as_hoop, as_shot_result
+from .windows import (BACKENDS, StaticWindow, _meshcat, as_page_path, choose_backend, output_page,  # noqa: F401
+                      start_live_window, write_page)
 
 #: Colours (0xRRGGBB). Chosen distinct so a screenshot can be checked for them.
 BALL_ORANGE = 0xEE6A1B
@@ -65,17 +52,6 @@ _ARM_RADIUS = 0.07
 #: the viewer's y-up frame (x right, y up, z toward the viewer): world (x, -z, y).
 COURT_MIDDLE = np.array([2.2, 0.0, 0.2])
 CAMERA_POSITION = [-0.5, 1.4, 5.2]
-
-
-def _meshcat():
-    """Import meshcat (once) without its ``zmq.eventloop.ioloop`` DeprecationWarning (upstream #136)."""
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated")
-        import meshcat
-        import meshcat.animation
-        import meshcat.geometry
-        import meshcat.servers.tree
-    return meshcat
 
 
 # -- transforms (always float64 4x4) ---------------------------------------------------------------
@@ -118,6 +94,12 @@ def joint_transforms(q) -> dict:
     return out
 
 
+def pose(node, q):
+    """Set the joint transforms of joint vector q on ``node``: the visualizer or one animation frame."""
+    for path, T in joint_transforms(q).items():
+        node[f"basketbro/arm/{path}"].set_transform(T)
+
+
 def _along_x(length: float, start: float = 0.0) -> np.ndarray:
     """Place a meshcat cylinder (axis y, centred) along +x from ``start`` to ``start + length``."""
     return translation([start + length / 2, 0.0, 0.0]) @ rot_z(-np.pi / 2)
@@ -146,217 +128,7 @@ def _pile_positions(pile, count: int = 6) -> np.ndarray:
     return np.asarray(pile, dtype=np.float64) + ring
 
 
-# -- the server-less backend -----------------------------------------------------------------------
-
-
-def _create_command(data: bytes) -> str:
-    """One recorded command as the page's JavaScript (the format of meshcat's own static page)."""
-    return (
-        '\nfetch("data:application/octet-binary;base64,' + base64.b64encode(data).decode("ascii") + '")\n'
-        "    .then(res => res.arrayBuffer())\n"
-        "    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));\n"
-    )
-
-
-_PAGE = """<!DOCTYPE html>
-<html>
-<head><meta charset="utf-8"><title>{title}</title>
-<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}</style>
-</head>
-<body>
-<div id="meshcat-pane"></div>
-<script>
-{bundle}
-</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-{commands}
-</script>
-</body>
-</html>
-"""
-
-
-class StaticWindow:
-    """A meshcat ``window`` that needs no server: it records commands and writes a standalone page.
-
-    It implements the protocol ``meshcat.Visualizer(window=...)`` expects, ``send(command)`` and
-    ``get_scene()``, keeping the scene tree exactly as meshcat's server does (a later ``set_object`` on a
-    path replaces the earlier one, ``delete`` prunes). ``commands`` lists every lowered command received,
-    in order, so tests can check what was sent.
-    """
-
-    title = "Basketbro"
-
-    def __init__(self):
-        m = _meshcat()
-        self._tree_factory = m.servers.tree.SceneTree
-        self._find_node = m.servers.tree.find_node
-        self._walk = m.servers.tree.walk
-        self.tree = self._tree_factory()
-        self.commands = []
-
-    def send(self, command):
-        import umsgpack
-
-        data = command.lower()
-        self.commands.append(data)
-        packed = umsgpack.packb(data)
-        path = [part for part in data["path"].split("/") if part]
-        kind = data["type"]
-        if kind == "set_transform":
-            self._find_node(self.tree, path).transform = packed
-        elif kind == "set_object":
-            node = self._find_node(self.tree, path)
-            node.object, node.properties = packed, []
-        elif kind == "set_property":
-            self._find_node(self.tree, path).properties.append(packed)
-        elif kind == "set_animation":
-            self._find_node(self.tree, path).animation = packed
-        elif kind == "delete":
-            if path:
-                parent = self._find_node(self.tree, path[:-1])
-                parent.pop(path[-1], None)
-            else:
-                self.tree = self._tree_factory()
-        else:
-            raise ValueError(f"command must be a meshcat drawing command, got type {kind!r}")
-
-    def get_scene(self) -> str:
-        """The standalone HTML page of the recorded scene (about 0.9 MB: the viewer is inlined)."""
-        m = _meshcat()
-        parts = []
-        for node in self._walk(self.tree):
-            if node.object is not None:
-                parts.append(_create_command(node.object))
-            parts.extend(_create_command(p) for p in node.properties)
-            if node.transform is not None:
-                parts.append(_create_command(node.transform))
-            if node.animation is not None:
-                parts.append(_create_command(node.animation))
-        bundle = Path(m.viewer_assets_path(), "dist", "main.min.js").read_text(encoding="utf-8")
-        return _PAGE.format(title=self.title, bundle=bundle, commands="".join(parts))
-
-    def paths(self, kind=None) -> list:
-        """The paths that received commands (of one ``kind``, e.g. "set_object"), in order."""
-        return [c["path"] for c in self.commands if kind is None or c["type"] == kind]
-
-    def close(self):
-        """Nothing to stop: the static window owns no process."""
-
-
-# -- the live backend ------------------------------------------------------------------------------
-
-# Runs the meshcat server in a child that (1) serves HTTP on 127.0.0.1 only and (2) exits when its
-# parent is gone: os.getppid() changes when the parent dies, even by SIGKILL, which atexit cannot catch.
-_SERVER_WRAPPER = """
-import os, sys, threading, time, warnings
-parent = int(sys.argv[1])
-def watch():
-    while os.getppid() == parent:
-        time.sleep(0.25)
-    os._exit(0)
-threading.Thread(target=watch, daemon=True).start()
-warnings.filterwarnings("ignore", message="zmq.eventloop.ioloop is deprecated")
-import tornado.web
-_listen = tornado.web.Application.listen
-tornado.web.Application.listen = lambda self, port, **kw: _listen(self, port, address="127.0.0.1", **kw)
-sys.argv = ["meshcat-server"]
-from meshcat.servers.zmqserver import main
-main()
-"""
-
-
-def _stop(proc):
-    if proc is not None and proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=3)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-
-
-def start_live_window(timeout: float = 10.0):
-    """Start a meshcat server (see the module docstring) and connect a ``ViewerWindow`` to it.
-
-    The returned window has ``server_proc`` (the child process) and ``close()``; the process is also
-    stopped at interpreter exit and exits by itself when this process dies.
-    """
-    import contextlib
-    import io
-    import time
-
-    _meshcat()
-    from meshcat.visualizer import ViewerWindow
-
-    proc = subprocess.Popen(
-        [sys.executable, "-u", "-c", _SERVER_WRAPPER, str(os.getpid())],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        start_new_session=True,  # a cell interrupt (SIGINT to the kernel's group) must not stop the viewer
-    )
-    atexit.register(_stop, proc)
-    deadline = time.monotonic() + timeout
-    zmq_url = web_url = None
-    while web_url is None:
-        line = proc.stdout.readline().decode("utf-8").strip()
-        if line.startswith("zmq_url="):
-            zmq_url = line.split("=", 1)[1]
-        elif line.startswith("web_url="):
-            web_url = line.split("=", 1)[1]
-        elif not line and (proc.poll() is not None or time.monotonic() > deadline):
-            _stop(proc)
-            raise RuntimeError("the meshcat server did not start")
-    proc.stdout.close()
-    with contextlib.redirect_stdout(io.StringIO()):
-        window = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
-    window.server_proc = proc
-    window.web_url = web_url
-
-    def close():
-        window.zmq_socket.close(linger=0)
-        _stop(proc)
-
-    window.close = close
-    return window
-
-
-def _hosted_notebook() -> bool:
-    """True where the browser usually cannot reach the kernel's localhost (hosted notebook services)."""
-    hosted_env = ("JUPYTERHUB_SERVICE_PREFIX", "JUPYTERHUB_API_TOKEN", "BINDER_SERVICE_HOST", "KAGGLE_KERNEL_RUN_TYPE")
-    return "google.colab" in sys.modules or any(os.environ.get(name) for name in hosted_env)
-
-
-def choose_backend(backend: str = "auto") -> str:
-    """Resolve ``"auto"`` to ``"live"`` or ``"static"`` (rules in the module docstring).
-
-    >>> choose_backend("static")
-    'static'
-    """
-    backend = as_choice(backend, "backend", BACKENDS)
-    if backend != "auto":
-        return backend
-    forced = os.environ.get("BASKETBRO_VIEWER", "")
-    if forced in ("live", "static"):
-        return forced
-    if os.environ.get("BASKETBRO_UNDER_TEST") == "1" or _hosted_notebook():
-        return "static"
-    return "live"
-
-
 # -- the scene -------------------------------------------------------------------------------------
-
-
-def output_page(name: str) -> Path:
-    """Where a notebook's static page goes: ``_output/<notebook>_<name>.html`` relative to the kernel's folder.
-
-    The notebook's name comes from ``$JPY_SESSION_NAME`` (set by Jupyter Server 2) when known, so two
-    notebooks in one folder do not overwrite each other's pages.
-    """
-    session = os.environ.get("JPY_SESSION_NAME", "")
-    prefix = f"{Path(session).stem}_" if session else ""
-    return Path("_output") / f"{prefix}{name}.html"
 
 
 class Scene:
@@ -487,8 +259,7 @@ class Scene:
     def set_configuration(self, q):
         """Pose the arm at joint vector q (rad, rad, m, rad)."""
         q = as_vector(q, "q", 4, "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
-        for path, T in joint_transforms(q).items():
-            self.vis[f"basketbro/arm/{path}"].set_transform(T)
+        pose(self.vis, q)
         self.q = q
 
     def set_ball(self, position):
@@ -524,8 +295,7 @@ class Scene:
         animation = self._animation.Animation(default_framerate=fps)
         for k in frames:
             with animation.at_frame(self.vis, int(k)) as frame:
-                for path, T in joint_transforms(q[k]).items():
-                    frame[f"basketbro/arm/{path}"].set_transform(T)
+                pose(frame, q[k])
                 frame["basketbro/ball"].set_transform(translation(ball[k]))
         self.vis.set_animation(animation, play=play, repetitions=repetitions)
         self.frame_times, self.frame_samples = times, index
@@ -572,8 +342,7 @@ class Scene:
         animation = self._animation.Animation(default_framerate=fps)
         for k, q_k in enumerate(Q):
             with animation.at_frame(self.vis, k) as frame:
-                for path, T in joint_transforms(q_k).items():
-                    frame[f"basketbro/arm/{path}"].set_transform(T)
+                pose(frame, q_k)
         self.vis.set_animation(animation, play=play, repetitions=repetitions)
         return self
 
@@ -642,33 +411,6 @@ class Scene:
 
     def __exit__(self, *exc):
         self.close()
-
-
-def as_page_path(path, name: str = "path") -> Path:
-    """``path`` as a ``Path`` to a file to be written: a str or ``os.PathLike`` that is not a folder.
-
-    >>> as_page_path(None)
-    Traceback (most recent call last):
-    ...
-    ValueError: path must be a file path (str or os.PathLike), got None
-    """
-    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
-        raise ValueError(f"{name} must be a file path (str or os.PathLike), got {_shown(path)}")
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{name} must be a file path, got the folder {str(path)!r}")
-    return path
-
-
-def write_page(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` (parents created); an ``OSError`` says which path could not be written."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    except OSError as error:
-        message = f"cannot write the page {str(path)!r}: {error.strerror or error}"
-        raise (OSError(error.errno, message) if error.errno is not None else OSError(message)) from error
-    return path
 
 
 def _x_to_z() -> np.ndarray:
