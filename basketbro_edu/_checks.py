@@ -41,6 +41,8 @@ GRAVITY_RANGE = (0.1, 100.0)
 FPS_RANGE = (1.0, 240.0)
 #: Times an animation repeats.
 REPETITIONS_RANGE = (1, 1000)
+#: What a joint vector q holds, in order, for the messages of every check of a q.
+JOINT_VECTOR = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
 
 
 def shown(value) -> str:
