@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import as_batch, as_vector
+from ._checks import JOINT_VECTOR, as_batch, as_vector
 
 #: Names of the joints, in the order of q.
 JOINT_NAMES = ("theta_pan", "theta_tilt", "d", "theta_elbow")
@@ -48,8 +48,6 @@ DEFAULT_QDOT_MAX = np.array([4.0, 8.0, 4.0, 12.0])
 #: Home: a natural rest pose, the upper arm hanging 60 degrees below the horizontal and the forearm held
 #: level in front (tip at (1.5, 0, -0.87) m). Away from every singular set, so IK from home is well posed.
 DEFAULT_HOME = np.array([0.0, -np.pi / 3, 0.0, np.pi / 3])
-
-_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
 
 
 class Arm:
@@ -92,7 +90,7 @@ class Arm:
             raise ValueError(f"qdot_max must be positive for every joint, got {self.qdot_max}")
         if self.lock_prismatic:
             self.q_min[2] = self.q_max[2] = 0.0
-        self.home = DEFAULT_HOME.copy() if home is None else as_vector(home, "home", 4, _Q_WHAT)
+        self.home = DEFAULT_HOME.copy() if home is None else as_vector(home, "home", 4, JOINT_VECTOR)
         if self.lock_prismatic and home is None:
             self.home[2] = 0.0
         if not self.within_limits(self.home):
@@ -113,7 +111,7 @@ class Arm:
         >>> Arm().fk([np.pi / 2, 0.0, 1.0, 0.0]).round(12)
         array([0., 3., 0.])
         """
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         pan, tilt, d, elbow = Q.T
         r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
         z = (UPPER_ARM + d) * np.sin(tilt) + LOWER_ARM * np.sin(tilt + elbow)
@@ -132,7 +130,7 @@ class Arm:
                [2., 0., 0., 0.],
                [0., 2., 0., 1.]])
         """
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         pan, tilt, d, elbow = Q.T
         c_pan, s_pan = np.cos(pan), np.sin(pan)
         r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
@@ -175,7 +173,7 @@ class Arm:
 
     def within_limits(self, q, tol=0.0):
         """True where q lies inside [q_min - tol, q_max + tol] joint by joint; (4,) -> bool, (N, 4) -> (N,)."""
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         inside = np.all((Q >= self.q_min - tol) & (Q <= self.q_max + tol), axis=-1)
         return bool(inside[0]) if single else inside
 

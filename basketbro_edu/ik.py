@@ -57,7 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_batch, as_choice, as_scalar, as_vector
+from ._checks import JOINT_VECTOR, as_batch, as_choice, as_scalar, as_vector
 from .arm import LOWER_ARM, UPPER_ARM
 from .results import IKResult
 
@@ -84,7 +84,6 @@ D_GRID = 65
 
 _TWO_PI = 2.0 * np.pi
 _REVOLUTE = np.array([0, 1, 3])
-_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
 
 
 # -- results -----------------------------------------------------------------------------------------------
@@ -604,7 +603,7 @@ def _starts(arm, q0, n):
     """q0 as n joint vectors (n, 4) inside the limits: home by default, a (4,) for every target, or (n, 4)."""
     if q0 is None:
         return arm.home[None] if n == 1 else np.tile(arm.home, (n, 1))
-    Q0, _ = as_batch(q0, "q0", 4, _Q_WHAT)
+    Q0, _ = as_batch(q0, "q0", 4, JOINT_VECTOR)
     if Q0.shape[0] == 1:
         Q0 = np.repeat(Q0, n, axis=0)
     elif Q0.shape[0] != n:
@@ -732,7 +731,7 @@ def null_space(arm, q):
     >>> null_space(Arm(lock_prismatic=True), [0.0, 0.0, 0.0, 1.0]) is None
     True
     """
-    Q, single = as_batch(q, "q", 4, _Q_WHAT)
+    Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
     if arm.lock_prismatic:
         return None
     n = _null_vectors(Q)
@@ -749,7 +748,7 @@ def null_space_projector(arm, q):
     >>> bool(np.allclose(null_space_projector(Arm(lock_prismatic=True), [0.0, -1.0, 0.0, 1.0]), 0.0))
     True
     """
-    Q, single = as_batch(q, "q", 4, _Q_WHAT)
+    Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
     Ja = arm.active_jacobian(Q)
     projector = np.zeros((Q.shape[0], 4, 4))
     active = arm.active
@@ -787,7 +786,7 @@ def manipulability_gradient(arm, q):
     dr/dtilt = -z, dr/dd = cos t, dr/delbow = -sin(t + e), dS/dd = 2 (a + cos e) + 2 a sin^2 e,
     dS/delbow = -2 a sin e - 4 sin e cos e + 2 a^2 sin e cos e. The tests check it against finite differences.
     """
-    pan, tilt, d, elbow = as_vector(q, "q", 4, _Q_WHAT)
+    pan, tilt, d, elbow = as_vector(q, "q", 4, JOINT_VECTOR)
     a = UPPER_ARM + d
     c_e, s_e = np.cos(elbow), np.sin(elbow)
     r = a * np.cos(tilt) + np.cos(tilt + elbow)

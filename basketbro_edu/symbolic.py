@@ -44,9 +44,7 @@ from typing import NamedTuple
 import numpy as np
 import sympy as sp
 
-from ._checks import as_batch
-
-_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
+from ._checks import JOINT_VECTOR, as_batch
 
 
 # -- the arm ---------------------------------------------------------------------------------------------
@@ -291,7 +289,7 @@ def joint_function(expr):
     f = _numeric((expr,))
 
     def evaluate(q):
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         value = f(Q)[:, 0]
         return float(value[0]) if single else value
 
@@ -308,7 +306,7 @@ def fk_function():
     f = _numeric(tuple(fk_expr()))
 
     def fk(q):
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         p = f(Q)
         return p[0] if single else p
 
@@ -327,7 +325,7 @@ def jacobian_function():
     f = _numeric(tuple(jacobian_expr()))
 
     def jacobian(q):
-        Q, single = as_batch(q, "q", 4, _Q_WHAT)
+        Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         J = f(Q).reshape(-1, 3, 4)
         return J[0] if single else J
 

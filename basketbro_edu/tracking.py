@@ -29,13 +29,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_batch, as_choice, as_scalar
+from ._checks import JOINT_VECTOR, as_batch, as_choice, as_scalar
 from .splines import boundary_matrix, monomials
 
 TRACKING_MODES = ("clamped", "ideal")
 #: A clamp that changes a value by less than this (m, rad, m/s, rad/s) is rounding, not saturation.
 _ROUNDING = 1e-12
-_Q_WHAT = "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)"
 
 
 @dataclass(frozen=True)
@@ -69,11 +68,11 @@ def _targets(segments, q_start):
         count, q_target, qdot_target = segment
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
             raise ValueError(f"segments[{i}] steps must be a positive integer number of samples, got {count!r}")
-        qf, _ = as_batch(q_target, f"segments[{i}] q_target", 4, _Q_WHAT)
+        qf, _ = as_batch(q_target, f"segments[{i}] q_target", 4, JOINT_VECTOR)
         vf, _ = as_batch(qdot_target, f"segments[{i}] qdot_target", 4, "joint velocity (rad/s, m/s)")
         steps.append(int(count))
         goals.append((qf, vf))
-    q0, _ = as_batch(q_start, "q_start", 4, _Q_WHAT)
+    q0, _ = as_batch(q_start, "q_start", 4, JOINT_VECTOR)
     sizes = {a.shape[0] for pair in goals for a in pair} | {q0.shape[0]}
     n = max(sizes)
     if sizes - {1, n}:
