@@ -169,6 +169,30 @@ class Arm:
         """
         return np.linalg.svd(self.active_jacobian(q), compute_uv=False)[..., -1]
 
+    def velocity_ellipsoid(self, q, *, per_limit=False):
+        """The velocity ellipsoid {J qdot : |qdot| <= 1} (Yoshikawa; Corke ch. 8): semi-axis lengths and directions.
+
+        With the singular value decomposition J = U S V^T over the active joints, unit joint speed moves the tip
+        anywhere inside the ellipsoid whose semi-axes are the columns u_i of U, of lengths sigma_i (m/s per unit
+        joint speed, largest first). Their product is the manipulability, the smallest is ``min_singular_value``,
+        and on a singular set the ellipsoid flattens: a length is 0 and its direction is the one the arm lost.
+        With ``per_limit=True`` the joint speeds are measured in units of their limits (J diag(qdot_max)), so the
+        ellipsoid holds the tip velocities of |qdot_i / qdot_max_i| of unit norm, in m/s: joints of different
+        units (rad/s and m/s) become comparable.
+
+        Returns ``(lengths, axes)``: (3,) and (3, 3) with the axes as columns for q (4,); (N, 3) and (N, 3, 3) for
+        q (N, 4).
+
+        >>> lengths, axes = Arm(lock_prismatic=True).velocity_ellipsoid([0.0, 0.0, 0.0, 0.0])   # straight arm
+        >>> np.round(lengths, 6) + 0.0, np.round(np.abs(axes[:, 2]), 6) + 0.0   # lost: along the arm (x)
+        (array([2.236068, 2.      , 0.      ]), array([1., 0., 0.]))
+        """
+        J = self.active_jacobian(q)
+        if per_limit:
+            J = J * self.qdot_max[self.active]
+        U, lengths, _ = np.linalg.svd(J)
+        return lengths, U
+
     # -- limits ----------------------------------------------------------------------------------------
 
     def within_limits(self, q, tol=0.0):

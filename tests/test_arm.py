@@ -185,3 +185,40 @@ def test_plain_newton_from_home_reports_running_out_of_iterations():
     result = Arm().ik([0.3, 0.2, 0.1], start="q0", restart=False, max_iter=2)
     assert result.reason == "max_iterations" and not result.converged
     assert result.iterations == 2 and result.iterates.shape == (3, 4)
+
+
+@given(Q_STRATEGY, st.booleans())
+def test_velocity_ellipsoid_holds_the_tip_velocities_of_unit_joint_speed(q, locked):
+    arm = LOCKED if locked else FREE
+    if locked:
+        q = q.copy()
+        q[2] = 0.0
+    lengths, axes = arm.velocity_ellipsoid(q)
+    assert np.allclose(axes.T @ axes, np.eye(3), atol=1e-12)
+    assert np.all(np.diff(lengths) <= 1e-12) and np.all(lengths >= 0.0)
+    assert np.isclose(np.prod(lengths), arm.manipulability(q), atol=1e-12)
+    assert np.isclose(lengths[-1], arm.min_singular_value(q), atol=1e-12)
+    # Every unit joint velocity lands inside (or on) the ellipsoid, and the right joint velocity reaches each axis end
+    J = arm.active_jacobian(q)
+    rng = np.random.default_rng(0)
+    qdot = rng.normal(size=(200, J.shape[1]))
+    qdot /= np.linalg.norm(qdot, axis=1, keepdims=True)
+    v = qdot @ J.T
+    big = lengths > 1e-9
+    coords = (v @ axes)[:, big] / lengths[big]
+    assert np.all(np.sum(coords**2, axis=1) <= 1.0 + 1e-9)
+    reach_major_axis = np.linalg.pinv(J) @ (lengths[0] * axes[:, 0])
+    assert np.isclose(np.linalg.norm(reach_major_axis), 1.0)
+
+
+def test_velocity_ellipsoid_per_limit_and_batch():
+    q = random_q(5, seed=2)
+    lengths, axes = FREE.velocity_ellipsoid(q, per_limit=True)
+    assert lengths.shape == (5, 3) and axes.shape == (5, 3, 3)
+    for k in range(5):
+        scaled = np.linalg.svd(FREE.jacobian(q[k]) * FREE.qdot_max, compute_uv=False)
+        assert np.allclose(lengths[k], scaled)
+    # On the locked arm's singular set (elbow straight) one length vanishes and its axis is along the arm
+    lengths, axes = LOCKED.velocity_ellipsoid([0.3, 0.4, 0.0, 0.0])
+    along = np.array([np.cos(0.3) * np.cos(0.4), np.sin(0.3) * np.cos(0.4), np.sin(0.4)])
+    assert lengths[-1] < 1e-12 and np.isclose(abs(axes[:, -1] @ along), 1.0)
