@@ -19,8 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import court
-
-STRATEGIES = ("planned", "fixed", "min_speed", "clean_entry")
+from .strategies import STRATEGIES
 
 
 class _UsageError(Exception):
@@ -151,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     shoot.add_argument("--hoop", nargs=3, metavar=("X", "Y", "Z"), default=_defaults(court.DEFAULT_HOOP),
                        help=f"centre of the rim in metres (default: {' '.join(_defaults(court.DEFAULT_HOOP))})")
     shoot.add_argument("--lock-prismatic", action="store_true", help="fix d = 0 (reach 2 m)")
-    shoot.add_argument("--strategy", choices=STRATEGIES, default="planned")
+    shoot.add_argument("--strategy", choices=list(STRATEGIES), default=next(iter(STRATEGIES)))
     shoot.add_argument("--out", default="shot_output", help="folder for joints.png and shot.html")
     shoot.set_defaults(run=_shoot)
 

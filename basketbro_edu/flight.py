@@ -39,7 +39,8 @@ import numpy as np
 
 from ._checks import as_batch, as_choice, as_scalar, as_vector
 from .court import BALL_RADIUS, DEFAULT_RATE, G
-from .hoop import REPORT_MAKE_RADIUS, RULES, Hoop, as_hoop, board_distance, hoop_arrays, rim_distance
+from .hoop import (REPORT_MAKE_RADIUS, RULES, Hoop, as_hoop, board_distance, hoop_arrays, rim_distance, shot_hoops,
+                   through_ring)
 from .results import Event, Flight
 
 #: The ball's states, in the order they occur (see the module docstring).
@@ -244,7 +245,7 @@ def _next_event(p, v, a, span, hoop, rule, from_below):
     make_r = hoop.make_radius(rule)
     for t, going_down in sorted((t, k == 1) for k, t in enumerate((up, down)) if t == t and t <= horizon):
         x, y = p[0] + v[0] * t + 0.5 * a[0] * t * t - hoop.center[0], p[1] + v[1] * t + 0.5 * a[1] * t * t - hoop.center[1]
-        if math.hypot(x, y) < make_r:
+        if through_ring(x, y, make_r):
             if going_down and not from_below:
                 return ("made", t, None), from_below
             if not going_down and rule == "regulation":
@@ -409,7 +410,7 @@ def fly_outcomes(positions, velocities, hoops, *, t0=0.0, rule=None, t_max=T_MAX
     def inside(t):
         tt = np.nan_to_num(t)[:, None]
         xy = P[:, :2] + V[:, :2] * tt - H["center"][:, :2]
-        return np.hypot(xy[:, 0], xy[:, 1]) < make_r
+        return through_ring(xy[:, 0], xy[:, 1], make_r)
 
     from_below = (rules == "regulation") & (up <= horizon) & (up < down) & inside(up)
     made = (down <= horizon) & inside(down) & ~from_below

@@ -298,7 +298,58 @@ def as_hoop(hoop, name: str = "hoop") -> Hoop:
     """A Hoop as given, or ``Hoop(center)`` for a ``(3,)`` centre."""
     if isinstance(hoop, Hoop):
         return hoop
-    return Hoop(as_vector(hoop, name))
+    return Hoop(as_vector(hoop, name, what="rim centre in metres (or a Hoop)"))
+
+
+def through_ring(dx, dy, make_radius):
+    """The make rule's crossing test: the ball's centre crosses the rim plane at horizontal offset (dx, dy) m from
+    the hoop's axis, closer than ``make_radius`` (``Hoop.make_radius``). Array-wise.
+
+    Going down, not having come up through the ring before, it is a make (module docstring).
+
+    >>> bool(through_ring(0.1, 0.0, 0.2286)), bool(through_ring(0.2, 0.2, 0.2286))
+    (True, False)
+    """
+    return np.hypot(dx, dy) < make_radius
+
+
+def shot_hoops(hoops, release, name: str = "hoops") -> list:
+    """The Hoops a shot from ``release`` (3,) m aims at: a Hoop or a sequence of Hoops as given, centres
+    (3,) or (N, 3) m as default Hoops whose boards face the release point (``hoops_facing``).
+
+    The one adapter from "a hoop or its centre" the shot functions use.
+
+    >>> [h.facing.tolist() for h in shot_hoops([[0.4, 0.0, 1.2]], [0.8, 0.0, 1.2])]
+    [[1.0, 0.0, 0.0]]
+    """
+    if isinstance(hoops, Hoop):
+        return [hoops]
+    if isinstance(hoops, (list, tuple)) and hoops and all(isinstance(h, Hoop) for h in hoops):
+        return list(hoops)
+    centers, _ = as_batch(hoops, name, what="rim centre in metres (or a Hoop)")
+    return hoops_facing(centers, release)
+
+
+def aim_problems(release, hoops) -> np.ndarray:
+    """Why each Hoop cannot be aimed at from ``release`` (3,) m: (N,) sentences, "" for a fine hoop.
+
+    A hoop at the release point has no flight; a rim not more than ``BALL_RADIUS`` above its floor cannot let
+    the ball through: the floor stops it first.
+
+    >>> release = np.array([0.8, 0.0, 1.2])
+    >>> aim_problems(release, shot_hoops([[4.5, 0.0, 1.55], release, [4.5, 0.0, -1.45]], release)).tolist()
+    ['', 'the hoop is at the release point (0.80, 0.00, 1.20): move it away', 'the rim (4.50, 0.00, -1.45) is not above the floor: it must be more than a ball radius above it (z > -1.38 m)']
+    """
+    problem = np.full(len(hoops), "", dtype=object)
+    for i, hoop in enumerate(hoops):
+        centre = "(" + ", ".join(f"{v:.2f}" for v in hoop.center) + ")"
+        lowest = hoop.floor_z + BALL_RADIUS
+        if np.all(hoop.center == release):
+            problem[i] = f"the hoop is at the release point {centre}: move it away"
+        elif hoop.center[2] <= lowest:
+            problem[i] = (f"the rim {centre} is not above the floor: it must be more than a ball radius above it "
+                          f"(z > {lowest:.2f} m)")
+    return problem
 
 
 def hoops_facing(centers, point) -> list:

@@ -19,7 +19,8 @@ Every segment but the throw and the follow-through is rest-to-rest, hence monoto
 follow-through) are inside the position limits and those peaks are inside the velocity limits: the planner
 checks exactly that (``motion_check``), no sampling needed.
 
-Release strategies (the flight time t fixes v0 by ``ballistics.release_velocity``):
+Release strategies (``basketbro_edu.strategies``, the registry ``STRATEGIES``; the flight time t fixes v0 by
+``ballistics.release_velocity``):
 
 - "fixed": the report's naive choice, a fixed flight time (1 s by default);
 - "min_speed": the least release speed, t* = sqrt(2 L / g);
@@ -27,7 +28,7 @@ Release strategies (the flight time t fixes v0 by ``ballistics.release_velocity`
   these three release in the configuration Newton-Raphson finds from home (the report's) with the
   minimum-norm joint velocity ``qdot_rel = J^+ v0``;
 - "planned" (default): searches flight times across the clean-entry interval, every closed-form IK branch
-  (``ik.solutions``) at extensions across the prismatic interval, and the null-space component of qdot_rel,
+  (``arm.ik_solutions``) at extensions across the prismatic interval, and the null-space component of qdot_rel,
   and checks the **whole** motion (not only the release instant) against the position and velocity limits.
 
 For the free arm ``qdot_rel = J^+ v0 + s n`` (n the unit null vector): ``null_space_speed`` chooses s to
@@ -43,38 +44,37 @@ space, so for it the pull can only choose among the closed-form branches: every 
 the branch nearest home (for "planned": the feasible one nearest home).
 
 Hoops the shot cannot be aimed at are not plans: a hoop at the release point, or a rim that is not more
-than a ball radius above the floor (a ball could not pass through it). ``hoop_problem`` names them;
+than a ball radius above the floor (a ball could not pass through it). ``hoop.aim_problems`` names them;
 ``plan_shot`` and ``simulate_shot`` raise ValueError for such a hoop, ``shot.make_map`` marks it
 "unreachable" with that sentence as the reason and computes the rest.
 
-Whatever the strategy, ``plan_shot`` then executes the chosen motion with the same deterministic tracker and
-flight as ``shot.simulate_shot``, so ``expected_outcome`` is by construction the simulated outcome, and
-``feasible`` means: the planned motion is within every limit, the tracker never clamped, and the ball went in.
+Whatever the strategy, the planner then predicts the outcome (``predict``) by executing the chosen motion with
+the same deterministic tracker (``tracking.track``) and flight (``flight.fly``, ``flight.fly_outcomes``) as
+``shot.simulate_shot``, so ``expected_outcome`` is by construction the simulated outcome, and ``feasible``
+means: the planned motion is within every limit, the tracker never clamped, and the ball went in.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import ballistics, court, ik
-from ._checks import as_batch, as_choice, as_scalar, as_vector
-from .arm import JOINT_NAMES
+from ._checks import as_choice, as_scalar, as_vector
+from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM
+from .flight import fly, fly_outcomes
+from .hoop import aim_problems, shot_hoops
 from .results import ShotPlan
+from .strategies import FIXED_FLIGHT_TIME, STRATEGIES
 from .tracking import TRACKING_MODES, track
 
-STRATEGIES = ("planned", "fixed", "min_speed", "clean_entry")
 SPLINES = ("cubic", "quintic")
-#: Default flight time of the "fixed" strategy, s (the report's naive choice).
-FIXED_FLIGHT_TIME = 1.0
 #: Default throw (acceleration) time at the end of phase 2 and follow-through (deceleration) time at the start
 #: of phase 3, s: about a human throw's.
 THROW_TIME = 0.25
 FOLLOW_THROUGH = 0.25
-#: How many flight times across the clean-entry interval and extensions across the prismatic interval the
-#: "planned" strategy tries (plus the least-speed clean flight time itself).
-FLIGHT_TIME_SAMPLES = 4
+#: How many extensions across the prismatic interval the "every_branch" release candidates try.
 D_SAMPLES = 5
 #: A release configuration whose smallest singular value of J is below this (m/rad) counts as singular.
 SINGULAR_SIGMA = 1e-6
@@ -82,93 +82,104 @@ SINGULAR_SIGMA = 1e-6
 PICKUP_TOLERANCE = 1e-3
 #: Null-space gain of ``secondary="home"`` for the fixed strategies, 1/s: qdot_rel += gain (n . (home - q)) n.
 HOME_GAIN = 1.0
-#: The "planned" strategy keeps its entry at least this much steeper than the hoop's clean-entry bound, rad
-#: (the bound is for a straight path; the parabola's curvature and the rim rod need a little more).
-PLANNED_ENTRY_MARGIN = float(np.radians(4.0))
+#: The farthest any pile can be from the shoulder, m: the arm at full extension.
+PILE_REACH = UPPER_ARM + D_MAX + LOWER_ARM
 _POSITION_TOL = 1e-9
 
 
 @dataclass(frozen=True)
-class Options:
-    """Validated options shared by ``plan_shot``, ``simulate_shot`` and ``make_map``."""
+class ShotOptions:
+    """Every option of a shot, validated once: ``plan_shot``, ``simulate_shot`` and ``make_map`` take these as
+    keyword arguments.
 
-    pile: np.ndarray
-    strategy: str
-    flight_time: float
-    tracking: str
-    durations: tuple
-    rate: float
-    spline: str
-    secondary: object
-    throw_time: float
-    follow_through: float
-    steps: tuple  # samples of: home -> pile, pile -> cocked, throw, follow-through, -> home
+    ``pile`` (3,) m (default ``court.DEFAULT_PILE``; on or above the floor and within the arm's full reach),
+    ``strategy`` a name in ``strategies.STRATEGIES``, ``flight_time`` s (for a strategy that uses it, "fixed":
+    default 1 s), ``tracking`` "clamped" or "ideal", ``durations`` three phase durations s, ``rate`` Hz,
+    ``spline`` "cubic" or "quintic", ``secondary`` None or "home" (a pull toward home: module docstring),
+    ``throw_time`` and ``follow_through`` s. A bad value raises ValueError naming the option.
+
+    >>> ShotOptions(strategy="fixed", flight_time=0.8).steps
+    (300, 275, 25, 25, 275)
+    >>> ShotOptions(spline="linear")
+    Traceback (most recent call last):
+    ...
+    ValueError: spline must be one of 'cubic', 'quintic', got 'linear'
+    """
+
+    pile: np.ndarray = None
+    strategy: str = "planned"
+    flight_time: float = None
+    tracking: str = "clamped"
+    durations: tuple = court.DEFAULT_DURATIONS
+    rate: float = court.DEFAULT_RATE
+    spline: str = "cubic"
+    secondary: str = None
+    throw_time: float = THROW_TIME
+    follow_through: float = FOLLOW_THROUGH
+    #: samples of: home -> pile, pile -> cocked, throw, follow-through, -> home
+    steps: tuple = field(init=False, repr=False)
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        pile = court.DEFAULT_PILE.copy() if self.pile is None else as_vector(self.pile, "pile")
+        if pile[2] < court.FLOOR_Z + court.BALL_RADIUS - _POSITION_TOL:
+            raise ValueError(f"pile must be on or above the floor (z >= {court.FLOOR_Z + court.BALL_RADIUS:.2f} m, "
+                             f"the ball resting on it), got {self.pile!r}")
+        if np.linalg.norm(pile) > PILE_REACH:
+            raise ValueError(f"pile must be within the arm's full reach (|pile| <= {PILE_REACH:g} m from the "
+                             f"shoulder), got {self.pile!r}")
+        set_(self, "pile", pile)
+        strategy = as_choice(self.strategy, "strategy", tuple(STRATEGIES))
+        flight_time = self.flight_time
+        if flight_time is None:
+            flight_time = FIXED_FLIGHT_TIME
+        elif not STRATEGIES[strategy].uses_flight_time:
+            users = [name for name, s in STRATEGIES.items() if s.uses_flight_time]
+            raise ValueError(f"flight_time is only used by strategy={' or '.join(map(repr, users))}, got "
+                             f"flight_time={flight_time!r} with strategy={strategy!r}")
+        set_(self, "flight_time", as_scalar(flight_time, "flight_time", "flight time in seconds", positive=True))
+        as_choice(self.tracking, "tracking", TRACKING_MODES)
+        as_choice(self.spline, "spline", SPLINES)
+        if self.secondary is not None and self.secondary != "home":
+            raise ValueError(f"secondary must be None or 'home', got {self.secondary!r}")
+        rate = as_scalar(self.rate, "rate", "sample rate in Hz", positive=True)
+        set_(self, "rate", rate)
+        durations = self.durations
+        if isinstance(durations, (str, bytes)) or np.shape(durations) != (3,):
+            raise ValueError(f"durations must be three positive phase durations in seconds, got {durations!r}")
+        durations = tuple(as_scalar(d, "durations", "phase duration in seconds", positive=True) for d in durations)
+        set_(self, "durations", durations)
+        throw_time = as_scalar(self.throw_time, "throw_time", "throw time in seconds", positive=True)
+        follow_through = as_scalar(self.follow_through, "follow_through", "follow-through time in seconds",
+                                   positive=True)
+        set_(self, "throw_time", throw_time)
+        set_(self, "follow_through", follow_through)
+        n1, n2, n3 = (int(round(d * rate)) for d in durations)
+        nw, nf = int(round(throw_time * rate)), int(round(follow_through * rate))
+        if min(n1, nw, nf) < 1 or n2 - nw < 1 or n3 - nf < 1:
+            raise ValueError(f"durations {durations} s, throw_time {throw_time} s and follow_through "
+                             f"{follow_through} s must each span at least one sample at {rate} Hz, the throw "
+                             f"shorter than the second phase and the follow-through shorter than the third")
+        set_(self, "steps", (n1, n2 - nw, nw, nf, n3 - nf))
 
     @property
     def order(self):
+        """The splines' polynomial order: 3 (cubic) or 5 (quintic)."""
         return 3 if self.spline == "cubic" else 5
 
-
-def options(*, pile=None, strategy="planned", flight_time=None, tracking="clamped", durations=court.DEFAULT_DURATIONS,
-            rate=court.DEFAULT_RATE, spline="cubic", secondary=None, throw_time=THROW_TIME,
-            follow_through=FOLLOW_THROUGH):
-    """Check every shot option and return ``Options`` (ValueError naming the argument otherwise)."""
-    pile = court.DEFAULT_PILE.copy() if pile is None else as_vector(pile, "pile")
-    strategy = as_choice(strategy, "strategy", STRATEGIES)
-    if flight_time is None:
-        flight_time = FIXED_FLIGHT_TIME
-    elif strategy != "fixed":
-        raise ValueError(f"flight_time is only used by strategy='fixed', got flight_time={flight_time!r} "
-                         f"with strategy={strategy!r}")
-    flight_time = as_scalar(flight_time, "flight_time", "flight time in seconds", positive=True)
-    tracking = as_choice(tracking, "tracking", TRACKING_MODES)
-    spline = as_choice(spline, "spline", SPLINES)
-    if secondary is not None and secondary != "home":
-        raise ValueError(f"secondary must be None or 'home', got {secondary!r}")
-    rate = as_scalar(rate, "rate", "sample rate in Hz", positive=True)
-    if isinstance(durations, (str, bytes)) or np.shape(durations) != (3,):
-        raise ValueError(f"durations must be three positive phase durations in seconds, got {durations!r}")
-    durations = tuple(as_scalar(d, "durations", "phase duration in seconds", positive=True) for d in durations)
-    throw_time = as_scalar(throw_time, "throw_time", "throw time in seconds", positive=True)
-    follow_through = as_scalar(follow_through, "follow_through", "follow-through time in seconds", positive=True)
-    n1, n2, n3 = (int(round(d * rate)) for d in durations)
-    nw, nf = int(round(throw_time * rate)), int(round(follow_through * rate))
-    if min(n1, nw, nf) < 1 or n2 - nw < 1 or n3 - nf < 1:
-        raise ValueError(f"durations {durations} s, throw_time {throw_time} s and follow_through {follow_through} s "
-                         f"must each span at least one sample at {rate} Hz, the throw shorter than the second "
-                         f"phase and the follow-through shorter than the third")
-    return Options(pile, strategy, flight_time, tracking, durations, rate, spline, secondary, throw_time,
-                   follow_through, (n1, n2 - nw, nw, nf, n3 - nf))
+    @property
+    def plan(self):
+        """The ``strategies.Strategy`` record of ``strategy``."""
+        return STRATEGIES[self.strategy]
 
 
-def hoop_problem(release, centres, floor_z=court.FLOOR_Z):
-    """Why each hoop (N, 3) cannot be aimed at from ``release`` (3,): (N,) sentences, "" for a fine hoop.
-
-    A hoop at the release point has no flight; a rim not more than ``BALL_RADIUS`` above the floor
-    (``floor_z``, m, scalar or (N,)) cannot let the ball through: the floor stops it first.
-
-    >>> hoop_problem(court.DEFAULT_RELEASE, [court.DEFAULT_HOOP, court.DEFAULT_RELEASE, [4.5, 0.0, -1.45]]).tolist()
-    ['', 'the hoop is at the release point (0.80, 0.00, 1.20): move it away', 'the rim (4.50, 0.00, -1.45) is not above the floor: it must be more than a ball radius above it (z > -1.38 m)']
-    """
-    centres = np.asarray(centres, float).reshape(-1, 3)
-    lowest = np.broadcast_to(np.asarray(floor_z, float), (len(centres),)) + court.BALL_RADIUS
-    problem = np.full(len(centres), "", dtype=object)
-    for h in np.flatnonzero(centres[:, 2] <= lowest):
-        problem[h] = (f"the rim {_fmt(centres[h])} is not above the floor: it must be more than a ball radius "
-                      f"above it (z > {lowest[h]:.2f} m)")
-    for h in np.flatnonzero(np.all(centres == release, axis=1)):
-        problem[h] = f"the hoop is at the release point {_fmt(centres[h])}: move it away"
-    return problem
-
-
-def hoop_centres(hoops, name="hoop"):
-    """(N, 3) centres and the list of hoop objects (or None) from a (3,) / (N, 3) centre, a Hoop or Hoops."""
-    if hasattr(hoops, "center"):
-        return as_vector(hoops.center, name)[None], [hoops]
-    if isinstance(hoops, (list, tuple)) and hoops and all(hasattr(h, "center") for h in hoops):
-        return np.array([as_vector(h.center, name) for h in hoops]), list(hoops)
-    centres, _ = as_batch(hoops, name, 3, "hoop centre in metres (or a Hoop)")
-    return centres, None
+def shot_options(options):
+    """``ShotOptions(**options)`` for the keyword arguments of a shot function (ValueError for an unknown one)."""
+    unknown = sorted(set(options) - set(ShotOptions.__dataclass_fields__) | ({"steps"} & set(options)))
+    if unknown:
+        known = ", ".join(name for name in ShotOptions.__dataclass_fields__ if name != "steps")
+        raise ValueError(f"{unknown[0]} is not a shot option; the options are {known}")
+    return ShotOptions(**options)
 
 
 # -- the null-space choice ----------------------------------------------------------------------------------
@@ -270,7 +281,7 @@ def _null_space_interval(arm, opts, q_rel, qdot, n):
 
 def _pile_configuration(arm, pile):
     """The closed-form configuration at the pile reached from home with the lowest peak speed ratio."""
-    family = ik.solutions(arm, pile)
+    family = arm.ik_solutions(pile)
     if not family.reachable:
         return None
     lo, hi = family.d_interval
@@ -281,12 +292,33 @@ def _pile_configuration(arm, pile):
     return candidates[int(np.argmin(ratio))]
 
 
-def _release_candidates(arm, release):
-    """Release configurations (C, 4) the planner tries: every branch at D_SAMPLES extensions, non-singular."""
-    family = ik.solutions(arm, release)
+def _every_branch(arm, release):
+    """Release configurations (C, 4): every branch at D_SAMPLES extensions, non-singular."""
+    family = arm.ik_solutions(release)
     lo, hi = family.d_interval
     candidates = np.concatenate([family.at(d) for d in np.linspace(lo, hi, D_SAMPLES if hi > lo else 1)])
     return candidates[arm.min_singular_value(candidates) > SINGULAR_SIGMA]
+
+
+def _newton_release(arm, release, secondary):
+    """The release configuration Newton-Raphson finds from home, as in the report ((1, 4), or (0, 4))."""
+    result = arm.ik(release, arm.home, secondary=ik.toward_home(arm) if secondary == "home" else None, start="q0")
+    if not result.converged:
+        result = arm.ik(release, arm.home)
+    if not result.converged or arm.min_singular_value(result.q) <= SINGULAR_SIGMA:
+        return np.empty((0, 4))
+    return result.q[None]
+
+
+def release_candidates(arm, release, opts):
+    """The release configurations (C, 4) the strategy tries (``Strategy.release``); with ``secondary="home"``
+    the locked arm keeps only the branch nearest home."""
+    if opts.plan.release == "every_branch":
+        return _every_branch(arm, release)
+    if arm.lock_prismatic and opts.secondary == "home":  # no null space: the branch nearest home
+        Q = _every_branch(arm, release)
+        return Q[np.argmin(home_distance(arm, Q))][None] if len(Q) else Q
+    return _newton_release(arm, release, opts.secondary)
 
 
 def _joint_velocities(arm, Q, v0):
@@ -298,50 +330,16 @@ def _joint_velocities(arm, Q, v0):
     return qdot
 
 
-def _flight_times(opts, release, hoops, entry_floor):
-    """Flight times (H, F) to try per hoop, and whether a clean entry exists (H,).
-
-    ``entry_floor`` is the hoop's own clean-entry bound (rad; ``Hoop.clean_entry_angle`` counts the rim rod).
-    """
-    H = len(hoops)
-    t_star = ballistics.min_speed_flight_time(release, hoops)
-    t_star = np.broadcast_to(np.asarray(t_star, float), (H,))
-    if opts.strategy == "fixed":
-        return np.full((H, 1), opts.flight_time), np.ones(H, bool)
-    if opts.strategy == "min_speed":
-        return t_star[:, None], np.ones(H, bool)
-    angle = ballistics.CLEAN_ENTRY_ANGLE
-    if opts.strategy == "planned":
-        angle = max(angle, entry_floor) + PLANNED_ENTRY_MARGIN
-    times = ballistics.clean_entry_flight_times(release, hoops, angle=angle)
-    t_lo, t_hi = (np.broadcast_to(np.asarray(t, float), (H,)) for t in times)
-    clean = (t_hi > t_lo) & np.isfinite(t_lo)
-    t_lo = np.where(clean, np.maximum(t_lo, 1e-3), t_star)
-    t_hi = np.where(clean, np.where(np.isfinite(t_hi), t_hi, np.maximum(4 * t_lo, t_lo + 2.0)), t_star)
-    best = np.clip(t_star, t_lo, t_hi)  # |v0(t)| decreases then increases: least speed in the interval
-    if opts.strategy == "clean_entry":
-        return best[:, None], clean
-    spread = t_lo[:, None] + (t_hi - t_lo)[:, None] * np.linspace(0.0, 1.0, FLIGHT_TIME_SAMPLES)
-    return np.concatenate([best[:, None], spread], axis=1), clean
-
-
 def home_distance(arm, Q):
     """How far configurations Q (..., 4) are from home: max_i |q_i - home_i| / (range of joint i)."""
     span = np.where(arm.q_max > arm.q_min, arm.q_max - arm.q_min, 1.0)
     return np.max(np.abs(Q - arm.home) / span, axis=-1)
 
 
-def _newton_release(arm, release, secondary):
-    result = ik.solve(arm, release, arm.home, secondary=ik.toward_home(arm) if secondary == "home" else None,
-                      start="q0")
-    if not result.converged:
-        result = ik.solve(arm, release, arm.home)
-    return result.q if result.converged else None
-
-
 @dataclass(frozen=True)
 class Choice:
-    """The planner's choice for H hoops from one release (arrays with a leading H axis)."""
+    """The planner's choice for H hoops from one release (arrays with a leading H axis); internal to the
+    planner (``predict`` turns it into outcomes, ``shot_plan`` into a ``ShotPlan``)."""
 
     status: np.ndarray  # "ok", "unreachable" (no throw at all), "limits" (thrown, a limit binds)
     reason: np.ndarray
@@ -354,20 +352,12 @@ class Choice:
     entry_angle: np.ndarray
 
 
-def entry_floor_of(objects):
-    """The steepest clean-entry bound of the given Hoops (rad), or of a default Hoop when None."""
-    from .hoop import Hoop
-
-    objects = objects or [Hoop(court.DEFAULT_HOOP)]
-    return max(float(getattr(h, "clean_entry_angle", ballistics.CLEAN_ENTRY_ANGLE)) for h in objects)
-
-
 def _fmt(p):
     return "(" + ", ".join(f"{v:.2f}" for v in p) + ")"
 
 
 def _unreachable_reason(arm, what, p):
-    reach = 2.0 + float(arm.q_max[2])
+    reach = UPPER_ARM + LOWER_ARM + float(arm.q_max[2])
     mode = "locked arm" if arm.lock_prismatic else "free arm"
     norm = float(np.linalg.norm(p))
     if norm > reach:
@@ -390,10 +380,10 @@ def _limit_reason(ratio, past):
     return " and ".join(parts) + ": " + advice
 
 
-def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
-    """Choose the release state for every hoop (H, 3) from one release point; returns ``Choice``.
-
-    ``entry_floor`` (rad) is the hoops' clean-entry bound (``entry_floor_of``)."""
+def choose(arm, release, hoops, opts):
+    """Choose the release state for every Hoop of ``hoops`` (a list of H) from one release point; ``Choice``."""
+    centres = np.array([h.center for h in hoops]).reshape(-1, 3)
+    entry_bound = np.array([h.clean_entry_angle for h in hoops])
     H = len(hoops)
     status = np.full(H, "ok", dtype=object)
     reason = np.full(H, "", dtype=object)
@@ -405,31 +395,24 @@ def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
         reason[:] = why
         return Choice(status, reason, q_pile=arm.home.copy() if q_pile is None else q_pile, **blank)
 
-    if not ik.reachable(arm, release):
+    if not arm.reachable(release):
         return nothing(_unreachable_reason(arm, "release", release))
     q_pile = _pile_configuration(arm, opts.pile)
     if q_pile is None:
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
-    if opts.strategy == "planned":
-        Q = _release_candidates(arm, release)
-    elif arm.lock_prismatic and opts.secondary == "home":  # no null space: the branch nearest home
-        Q = _release_candidates(arm, release)
-        Q = Q[np.argmin(home_distance(arm, Q))][None] if len(Q) else Q
-    else:
-        q = _newton_release(arm, release, opts.secondary)
-        Q = np.empty((0, 4)) if q is None or arm.min_singular_value(q) <= SINGULAR_SIGMA else q[None]
+    Q = release_candidates(arm, release, opts)
     if len(Q) == 0:
         return nothing(f"release {_fmt(release)} is a singular configuration of the arm (the tip cannot move in "
                        f"every direction there): move it a little", q_pile)
-
-    T, clean = _flight_times(opts, release, hoops, entry_floor)  # (H, F)
-    d = hoops - release
+    strategy = opts.plan
+    T, clean = strategy.flight_times(release, centres, entry_bound, opts)  # (H, F)
+    d = centres - release
     v0 = d[:, None, :] / T[..., None]
     v0[..., 2] += 0.5 * court.G * T  # ballistics.release_velocity, equation (1), for every (hoop, time)
     qdot = _joint_velocities(arm, Q, v0)  # (H, F, C, 4)
     if not arm.lock_prismatic:
         n = ik.null_space(arm, Q)  # (C, 4)
-        if opts.strategy == "planned":
+        if strategy.null_space == "optimal":
             s = null_space_speed(qdot, n, arm.qdot_max)
             s_lo, s_hi = _null_space_interval(arm, opts, Q, qdot, n)
             s = np.where(s_lo <= s_hi, np.clip(s, s_lo, s_hi), s)  # convex: the clip is the constrained optimum
@@ -441,7 +424,7 @@ def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
     ratio, past = motion_check(arm, opts, q_pile, Q, qdot)  # (H, F, C, 4)
     peak = ratio.max(-1)
     within = (peak <= 1.0) & np.all(past == 0, axis=-1)
-    if opts.secondary == "home" and opts.strategy == "planned":
+    if opts.secondary == "home" and strategy.null_space == "optimal":
         criterion = np.broadcast_to(home_distance(arm, Q), peak.shape)
     else:
         criterion = peak
@@ -457,18 +440,17 @@ def choose(arm, release, hoops, opts, entry_floor=ballistics.CLEAN_ENTRY_ANGLE):
     status[~ok] = "limits"
     for h in np.flatnonzero(~ok):
         reason[h] = _limit_reason(chosen_ratio[h], chosen_past[h])
-    no_clean = ~clean
-    for h in np.flatnonzero(no_clean):
+    for h in np.flatnonzero(~clean):
         reason[h] = ("no clean entry possible (the ball would come in flatter than "
                      f"{np.degrees(ballistics.CLEAN_ENTRY_ANGLE):.1f} deg at every flight time): raise the release "
                      "or move the hoop") + ("; " + reason[h] if reason[h] else "")
     t = T[rows, f]
-    entry = ballistics.entry_angle(np.broadcast_to(release, (H, 3)), hoops, t)
+    entry = ballistics.entry_angle(np.broadcast_to(release, (H, 3)), centres, t)
     return Choice(status, reason, t, v0[rows, f], q_pile, Q[c], qdot[rows, f, c], chosen_ratio,
                   np.asarray(entry, float).reshape(H))
 
 
-# -- executing the plan ----------------------------------------------------------------------------------------
+# -- predicting the outcome: the motion through the tracker, the ball through the flight ------------------------
 
 
 def segments(arm, opts, choice):
@@ -493,26 +475,28 @@ def segments(arm, opts, choice):
 PICKUP_SEGMENT, RELEASE_SEGMENT = 0, 2
 
 
-def execute(arm, opts, choice, *, record):
-    """Run the tracker for every shot of a ``Choice``; returns ``(tracked, release_position, release_velocity,
-    picked_up, flies)`` with the ball's state at the release sample (the actual tip position and velocity
-    J qdot) and whether a ball leaves the tip there (picked up, and above the floor)."""
-    tracked = track(arm, arm.home, segments(arm, opts, choice), rate=opts.rate, tracking=opts.tracking,
-                    order=opts.order, record=record)
-    q_pick = tracked.q_end[:, PICKUP_SEGMENT]
-    q_rel, qdot_rel = tracked.q_end[:, RELEASE_SEGMENT], tracked.qdot_end[:, RELEASE_SEGMENT]
-    picked_up = np.linalg.norm(arm.fk(q_pick) - opts.pile, axis=-1) <= PICKUP_TOLERANCE
-    position = arm.fk(q_rel)
-    velocity = np.einsum("nij,nj->ni", arm.jacobian(q_rel), qdot_rel)
-    # A tip dragged below the floor by a clamped joint cannot release a ball: it stays on the floor (missed).
-    flies = picked_up & (position[:, 2] >= court.FLOOR_Z + court.BALL_RADIUS) & (choice.status != "unreachable")
-    return tracked, position, velocity, picked_up, flies
+@dataclass(frozen=True)
+class Prediction:
+    """What the planner predicts for H shots: its ``choice``, the ``tracked`` motion, the ball's state at the
+    release sample (``position``, ``velocity`` = J qdot, (H, 3)), ``picked_up`` and ``flies`` (a ball leaves the
+    tip above the floor) (H,), and the ``outcome``, ``feasible``, ``reason`` (H,). ``flight`` is the single
+    shot's ``Flight`` when predicted with ``record=True`` (None if no ball flies)."""
+
+    choice: Choice
+    tracked: object
+    position: np.ndarray
+    velocity: np.ndarray
+    picked_up: np.ndarray
+    flies: np.ndarray
+    outcome: np.ndarray
+    feasible: np.ndarray
+    reason: np.ndarray
+    flight: object = None
 
 
-def outcome_reasons(choice, tracked, picked_up, flies, made, opts):
+def _outcome_reasons(choice, tracked, picked_up, flies, made, opts):
     """Final (outcome (H,), feasible (H,), reason (H,)) once the flights are known."""
     thrown = choice.status != "unreachable"
-    made_possible = flies
     outcome = np.where(~thrown, "unreachable", np.where(made & flies, "made", "missed")).astype(object)
     clamped = tracked.saturated_in_segment.any(axis=(1, 2))
     feasible = thrown & (choice.status == "ok") & ~clamped & (outcome == "made")
@@ -524,7 +508,7 @@ def outcome_reasons(choice, tracked, picked_up, flies, made, opts):
             reason[h] = f"the tracker had to clamp joint {JOINT_NAMES[joint]} in phase {phase}"
         elif not picked_up[h]:
             reason[h] = "the arm did not reach the pile in time: move the pile or raise the limits"
-        elif not made_possible[h]:
+        elif not flies[h]:
             reason[h] = (f"the ball's bottom would be below the floor at the release instant (its centre, at the "
                          f"tip, must be at least a ball radius, {court.BALL_RADIUS:g} m, above it): raise the "
                          f"release point")
@@ -534,66 +518,76 @@ def outcome_reasons(choice, tracked, picked_up, flies, made, opts):
     return outcome, feasible, reason
 
 
-def _fly_one(position, velocity, hoop, t0, rate):
-    from .flight import fly
-
-    return fly(position, velocity, hoop, t0=t0, rate=rate)
-
-
-def plan_and_execute(arm, release, hoop, opts):
-    """The single-shot pipeline shared by ``plan_shot`` and ``simulate_shot``: (plan, tracked, flight)."""
-    from .hoop import hoops_facing
-
-    centres, objects = hoop_centres(hoop)
-    floor_z = objects[0].floor_z if objects else court.FLOOR_Z
-    if np.all(centres[0] == release):
-        raise ValueError(f"hoop must differ from release (a shot needs somewhere to go), got hoop == release == "
-                         f"{release.tolist()}")
-    if centres[0, 2] <= floor_z + court.BALL_RADIUS:
-        raise ValueError(f"hoop must be above the floor: the rim must be more than a ball radius above it "
-                         f"(z > {floor_z + court.BALL_RADIUS:.2f} m) for the ball to pass through, got z = "
-                         f"{centres[0, 2]!r}")
-    hoop_object = objects[0] if objects else hoops_facing(centres, release)[0]
-    choice = choose(arm, release, centres, opts, entry_floor_of([hoop_object]))
-    tracked, position, velocity, picked_up, flies = execute(arm, opts, choice, record=True)
+def predict(arm, release, hoops, opts, *, record=False):
+    """Plan the shots from ``release`` (3,) into every Hoop of ``hoops`` (a list) and predict their outcome by
+    executing them (tracker, then flight); returns ``Prediction``. With ``record=True`` (one hoop) the tracker
+    keeps every sample and the flight is ``flight.fly``'s full record."""
+    choice = choose(arm, release, hoops, opts)
+    tracked = track(arm, arm.home, segments(arm, opts, choice), rate=opts.rate, tracking=opts.tracking,
+                    order=opts.order, record=record)
+    q_pick = tracked.q_end[:, PICKUP_SEGMENT]
+    q_rel, qdot_rel = tracked.q_end[:, RELEASE_SEGMENT], tracked.qdot_end[:, RELEASE_SEGMENT]
+    picked_up = np.linalg.norm(arm.fk(q_pick) - opts.pile, axis=-1) <= PICKUP_TOLERANCE
+    position = arm.fk(q_rel)
+    velocity = np.einsum("nij,nj->ni", arm.jacobian(q_rel), qdot_rel)
+    # A tip dragged below the floor by a clamped joint cannot release a ball: it stays on the floor (missed).
+    flies = picked_up & (position[:, 2] >= court.FLOOR_Z + court.BALL_RADIUS) & (choice.status != "unreachable")
+    made = np.zeros(len(hoops), dtype=bool)
     flight = None
-    if flies[0]:
+    if record and flies[0]:
         t_release = tracked.t[tracked.segment_ends[RELEASE_SEGMENT]]
-        flight = _fly_one(position[0], velocity[0], hoop_object, t_release, opts.rate)
-    made = np.array([flight is not None and flight.made])
-    outcome, feasible, reason = outcome_reasons(choice, tracked, picked_up, flies, made, opts)
-    plan = ShotPlan(
-        feasible=bool(feasible[0]), reason=str(reason[0]), expected_outcome=str(outcome[0]),
-        strategy=opts.strategy, release=release.copy(), hoop=centres[0].copy(), pile=opts.pile.copy(),
-        flight_time=float(choice.flight_time[0]), v0=choice.v0[0].copy(), q_pile=choice.q_pile.copy(),
-        q_rel=choice.q_rel[0].copy(), qdot_rel=choice.qdot_rel[0].copy(),
-        peak_speed_ratio=choice.peak_speed_ratio[0].copy(), entry_angle=float(choice.entry_angle[0]),
-        lock_prismatic=arm.lock_prismatic,
+        flight = fly(position[0], velocity[0], hoops[0], t0=t_release, rate=opts.rate)
+        made[0] = flight.made
+    elif flies.any():
+        made[flies] = fly_outcomes(position[flies], velocity[flies], [h for h, f in zip(hoops, flies) if f])[0]
+    outcome, feasible, reason = _outcome_reasons(choice, tracked, picked_up, flies, made, opts)
+    return Prediction(choice, tracked, position, velocity, picked_up, flies, outcome, feasible, reason, flight)
+
+
+def shot_plan(arm, release, hoop, opts, prediction, i=0):
+    """The ``ShotPlan`` of shot ``i`` of a ``Prediction``."""
+    choice = prediction.choice
+    return ShotPlan(
+        feasible=bool(prediction.feasible[i]), reason=str(prediction.reason[i]),
+        expected_outcome=str(prediction.outcome[i]), strategy=opts.strategy, release=release.copy(),
+        hoop=hoop.center.copy(), pile=opts.pile.copy(), flight_time=float(choice.flight_time[i]),
+        v0=choice.v0[i].copy(), q_pile=choice.q_pile.copy(), q_rel=choice.q_rel[i].copy(),
+        qdot_rel=choice.qdot_rel[i].copy(), peak_speed_ratio=choice.peak_speed_ratio[i].copy(),
+        entry_angle=float(choice.entry_angle[i]), lock_prismatic=arm.lock_prismatic,
     )
-    return plan, tracked, flight, hoop_object, (position[0], velocity[0])
 
 
 def check_arm(arm):
-    if not all(hasattr(arm, a) for a in ("fk", "jacobian", "qdot_max", "lock_prismatic")):
+    """The arm, or a ValueError naming ``arm`` for anything else."""
+    if not all(hasattr(arm, a) for a in ("fk", "jacobian", "qdot_max", "lock_prismatic", "ik_solutions")):
         raise ValueError(f"arm must be a basketbro_edu.Arm, got {arm!r}")
     return arm
 
 
-def plan_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=None, tracking="clamped",
-              durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic", secondary=None,
-              throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
+def one_hoop(release, hoop):
+    """The single Hoop a shot from ``release`` aims at (``hoop.shot_hoops``); ValueError naming ``hoop`` for
+    several, none, or one the shot cannot be aimed at (``hoop.aim_problems``)."""
+    hoops = shot_hoops(hoop, release, "hoop")
+    if len(hoops) != 1:
+        raise ValueError(f"hoop must be one (3,) rim centre in metres or a Hoop (use shot.make_map for several "
+                         f"hoops), got {len(hoops)} hoops")
+    problem = aim_problems(release, hoops)[0]
+    if problem:
+        raise ValueError(f"hoop must be a rim the ball can go through from release: {problem}")
+    return hoops[0]
+
+
+def plan_shot(arm, release, hoop, **options):
     """Plan a throw from ``release`` (3,) m into ``hoop`` ((3,) centre in m, or a ``Hoop``); returns ``ShotPlan``.
 
     A centre becomes the default ``Hoop`` with its backboard facing the release point (``hoop.facing_toward``:
     the board stands behind the rim as the shooter sees it, whatever the direction); a ``Hoop`` is used as given.
 
-    Options: ``pile`` (3,) m (default ``court.DEFAULT_PILE``), ``strategy`` one of ``STRATEGIES``,
-    ``flight_time`` s (strategy "fixed" only, default 1 s), ``tracking`` "clamped" or "ideal", ``durations``
-    three phase durations s, ``rate`` Hz, ``spline`` "cubic" or "quintic", ``secondary`` None or "home" (a
-    pull toward home: the null space for the free arm, the branch nearest home for the locked arm, for every
-    strategy; module docstring), ``throw_time`` and ``follow_through`` s. An unreachable release or pile is
-    not an error: the plan says so. A hoop at the release point, or a rim not more than a ball radius above the
-    floor, is: ValueError naming ``hoop``.
+    ``options`` are the keyword arguments of ``ShotOptions``: ``pile``, ``strategy`` (a name in
+    ``strategies.STRATEGIES``, default "planned"), ``flight_time``, ``tracking``, ``durations``, ``rate``,
+    ``spline``, ``secondary``, ``throw_time``, ``follow_through``. An unreachable release or pile is not an
+    error: the plan says so. A hoop at the release point, a rim not more than a ball radius above the floor, or
+    several hoops are: ValueError naming ``hoop``.
 
     >>> from basketbro_edu import Arm
     >>> plan = plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
@@ -602,8 +596,8 @@ def plan_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=
     >>> plan_shot(Arm(lock_prismatic=True), [0.0, 0.0, 2.31], court.DEFAULT_HOOP).reason
     'release (0.00, 0.00, 2.31) is outside the workspace of the locked arm (|p| = 2.31 m > 2 m): move it closer'
     """
-    opts = options(pile=pile, strategy=strategy, flight_time=flight_time, tracking=tracking, durations=durations,
-                   rate=rate, spline=spline, secondary=secondary, throw_time=throw_time,
-                   follow_through=follow_through)
+    opts = shot_options(options)
     release = as_vector(release, "release")
-    return plan_and_execute(check_arm(arm), release, hoop, opts)[0]
+    arm = check_arm(arm)
+    target = one_hoop(release, hoop)
+    return shot_plan(arm, release, target, opts, predict(arm, release, [target], opts))

@@ -1,7 +1,8 @@
 """What the computations hand back: plain frozen dataclasses of numpy arrays.
 
 The data flows one way: arm -> plan -> simulate -> result -> plot / animate. Plots and animations read
-these objects; they never recompute physics.
+these objects; they never recompute physics. Every public result type lives here; the planner's own
+intermediate records (``planner.Choice``, ``planner.Prediction``) stay with the planner, which alone reads them.
 """
 
 from __future__ import annotations
@@ -123,3 +124,47 @@ class ShotResult:
     q_min: np.ndarray
     q_max: np.ndarray
     qdot_max: np.ndarray
+
+
+@dataclass(frozen=True)
+class MakeMap:
+    """Outcomes of throws from one release point into N hoop positions (``shot.make_map``).
+
+    ``hoops`` (N, 3) centres in m; ``outcome`` (N,) "made" / "missed" / "unreachable" ("unreachable" also for
+    a hoop that cannot be aimed at: at the release point, or a rim too near the floor); ``feasible`` (N,) as
+    ``ShotPlan.feasible``; ``reason`` (N,) the planner's sentence ("" when feasible); ``release_speed`` (N,)
+    |v0| in m/s (nan when nothing is thrown); ``peak_speed_ratio`` (N,) the largest joint's
+    max |qdot| / qdot_max over the planned motion.
+    """
+
+    release: np.ndarray
+    hoops: np.ndarray
+    outcome: np.ndarray
+    feasible: np.ndarray
+    reason: np.ndarray
+    release_speed: np.ndarray
+    peak_speed_ratio: np.ndarray
+    strategy: str
+    lock_prismatic: bool
+
+
+@dataclass(frozen=True)
+class Tracked:
+    """The executed joint motion of N shots sampled at ``rate`` Hz (``tracking.track``).
+
+    ``t`` (K,) in s. With ``record=True``: ``q``, ``qdot`` (N, K, 4) and ``saturated`` (N, K, 4) (True where a
+    clamp changed that joint's velocity, step or position at that sample); else these are None.
+    ``segment_ends`` (S,) are the sample indices where each segment's target was due, ``q_end`` and ``qdot_end``
+    (N, S, 4) the actual states there, and ``saturated_in_segment`` (N, S, 4) whether a joint was clamped at
+    any sample of that segment.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    saturated: np.ndarray
+    segment_ends: np.ndarray
+    q_end: np.ndarray
+    qdot_end: np.ndarray
+    saturated_in_segment: np.ndarray
+    tracking: str

@@ -12,17 +12,15 @@ and the flight classifier ``flight.fly_outcomes`` each run on all shots as array
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import court
 from ._checks import as_vector
 from .arm import JOINT_NAMES
-from .hoop import hoops_facing
-from .planner import (FOLLOW_THROUGH, PICKUP_SEGMENT, RELEASE_SEGMENT, THROW_TIME, check_arm, choose, entry_floor_of,
-                      execute, hoop_centres, hoop_problem, options, outcome_reasons, plan_and_execute)
-from .results import Event, ShotResult
+from .hoop import aim_problems, shot_hoops
+from .planner import (PICKUP_SEGMENT, RELEASE_SEGMENT, check_arm, one_hoop, predict, shot_options, shot_plan)
+from .results import Event, MakeMap, ShotResult
 
 
 def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
@@ -79,27 +77,28 @@ def _diagnosis(plan, flight, saturated, t, error, speed):
     return f"{text}. {plan.reason[0].upper()}{plan.reason[1:]}."
 
 
-def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_time=None, tracking="clamped",
-                  durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic", secondary=None,
-                  throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
+def simulate_shot(arm, release, hoop, **options):
     """Simulate the throw of ``plan_shot`` with the same arguments; returns a ``ShotResult``.
 
     ``hoop`` is a (3,) centre in m (the default ``Hoop``, its backboard facing the release point, as in
-    ``plan_shot``) or a ``Hoop``, used as given. The samples run from t = 0 (home) to the end of the last phase, or to the end of the ball's flight if
-    that is later (the arm then rests at home). An unreachable release or pile is not an exception: the arm
-    stays home, the outcome is "unreachable" and the diagnosis says what to move.
+    ``plan_shot``) or a ``Hoop``, used as given; ``options`` are ``planner.ShotOptions``'s keyword arguments. The
+    samples run from t = 0 (home) to the end of the last phase, or to the end of the ball's flight if that is
+    later (the arm then rests at home). An unreachable release or pile is not an exception: the arm stays home,
+    the outcome is "unreachable" and the diagnosis says what to move.
 
     >>> from basketbro_edu import Arm
     >>> result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
     >>> result.outcome, result.plan.expected_outcome, [e.kind for e in result.events][:2]
     ('made', 'made', ['pickup', 'release'])
     """
-    opts = options(pile=pile, strategy=strategy, flight_time=flight_time, tracking=tracking, durations=durations,
-                   rate=rate, spline=spline, secondary=secondary, throw_time=throw_time,
-                   follow_through=follow_through)
+    opts = shot_options(options)
     release = as_vector(release, "release")
     arm = check_arm(arm)
-    plan, tracked, flight, hoop_object, (p_rel, v_rel) = plan_and_execute(arm, release, hoop, opts)
+    hoop_object = one_hoop(release, hoop)
+    prediction = predict(arm, release, [hoop_object], opts, record=True)
+    plan = shot_plan(arm, release, hoop_object, opts, prediction)
+    tracked, flight = prediction.tracked, prediction.flight
+    p_rel, v_rel = prediction.position[0], prediction.velocity[0]
     q, qdot, saturated, t = tracked.q[0], tracked.qdot[0], tracked.saturated[0], tracked.t
     i_pick = int(tracked.segment_ends[PICKUP_SEGMENT])
     i_rel = int(tracked.segment_ends[RELEASE_SEGMENT])
@@ -112,7 +111,7 @@ def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_t
     tip = arm.fk(q)
     tip_velocity = np.einsum("nij,nj->ni", arm.jacobian(q), qdot)
     thrown = plan.expected_outcome != "unreachable"
-    picked_up = thrown and np.linalg.norm(tip[i_pick] - opts.pile) <= 1e-3
+    picked_up = thrown and bool(prediction.picked_up[0])
     ball_position, ball_velocity, ball_state = _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity,
                                                              len(t))
     events = []
@@ -138,28 +137,6 @@ def simulate_shot(arm, release, hoop, *, pile=None, strategy="planned", flight_t
 # -- make maps --------------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class MakeMap:
-    """Outcomes of throws from one release point into N hoop positions.
-
-    ``hoops`` (N, 3) centres in m; ``outcome`` (N,) "made" / "missed" / "unreachable" ("unreachable" also for
-    a hoop that cannot be aimed at: at the release point, or a rim too near the floor); ``feasible`` (N,) as
-    ``ShotPlan.feasible``; ``reason`` (N,) the planner's sentence ("" when feasible); ``release_speed`` (N,)
-    |v0| in m/s (nan when nothing is thrown); ``peak_speed_ratio`` (N,) the largest joint's
-    max |qdot| / qdot_max over the planned motion.
-    """
-
-    release: np.ndarray
-    hoops: np.ndarray
-    outcome: np.ndarray
-    feasible: np.ndarray
-    reason: np.ndarray
-    release_speed: np.ndarray
-    peak_speed_ratio: np.ndarray
-    strategy: str
-    lock_prismatic: bool
-
-
 #: Hoops per batch of ``make_map``: big enough for the arrays to pay, small enough for a progress bar.
 CHUNK = 1000
 #: ``progress=None`` draws the bar when the map spans more than this many chunks (with ``CHUNK``: more than
@@ -177,18 +154,17 @@ def _progress(done, total, width=30):
     stream.flush()
 
 
-def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, pile=None, strategy="planned", flight_time=None,
-             tracking="clamped", durations=court.DEFAULT_DURATIONS, rate=court.DEFAULT_RATE, spline="cubic",
-             secondary=None, throw_time=THROW_TIME, follow_through=FOLLOW_THROUGH):
+def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, **options):
     """Classify the throws from ``release`` (3,) into every hoop of ``hoops`` ((N, 3) centres or Hoops).
 
-    Same options as ``simulate_shot``; the outcome per hoop equals ``simulate_shot``'s. Centres become default
-    Hoops whose backboards face the release point (``hoop.hoops_facing``); Hoops are used as given. The hoops
-    run in batches of ``chunk``. ``progress``: None (default) draws a text progress bar on stderr when the map
-    spans more than ``LONG_MAP_CHUNKS`` chunks, True always, False never; it is updated after every chunk.
+    ``options`` are ``simulate_shot``'s (``planner.ShotOptions``); the outcome per hoop equals
+    ``simulate_shot``'s, each hoop planned with its own rim. Centres become default Hoops whose backboards face
+    the release point (``hoop.hoops_facing``); Hoops are used as given. The hoops run in batches of ``chunk``.
+    ``progress``: None (default) draws a text progress bar on stderr when the map spans more than
+    ``LONG_MAP_CHUNKS`` chunks, True always, False never; it is updated after every chunk.
 
     A hoop ``simulate_shot`` would refuse (at the release point, or a rim not more than a ball radius above
-    the floor: ``planner.hoop_problem``) does not stop the map: its outcome is "unreachable" and its reason says
+    the floor: ``hoop.aim_problems``) does not stop the map: its outcome is "unreachable" and its reason says
     why; the other hoops are computed.
 
     >>> from basketbro_edu import Arm
@@ -198,25 +174,21 @@ def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, pile=None, stra
     >>> make_map(Arm(), court.DEFAULT_RELEASE, [court.DEFAULT_RELEASE]).reason.tolist()
     ['the hoop is at the release point (0.80, 0.00, 1.20): move it away']
     """
-    from .flight import fly_outcomes
-
-    opts = options(pile=pile, strategy=strategy, flight_time=flight_time, tracking=tracking, durations=durations,
-                   rate=rate, spline=spline, secondary=secondary, throw_time=throw_time,
-                   follow_through=follow_through)
+    opts = shot_options(options)
     release = as_vector(release, "release")
     arm = check_arm(arm)
-    centres, objects = hoop_centres(hoops, "hoops")
+    targets = shot_hoops(hoops, release, "hoops")
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise ValueError(f"progress must be None (automatic), True or False, got {progress!r}")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive number of hoops, got {chunk!r}")
-    N = len(centres)
+    N = len(targets)
+    centres = np.array([h.center for h in targets]).reshape(N, 3)
     if progress is None:
         progress = N > LONG_MAP_CHUNKS * chunk
-    floor = entry_floor_of(objects)
     outcome = np.full(N, "unreachable", dtype=object)
     feasible = np.zeros(N, dtype=bool)
-    reason = hoop_problem(release, centres, [h.floor_z for h in objects] if objects else court.FLOOR_Z)
+    reason = aim_problems(release, targets)
     speed = np.full(N, np.nan)
     peak = np.full(N, np.nan)
     if progress:
@@ -225,15 +197,9 @@ def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, pile=None, stra
         part = np.arange(start, min(start + chunk, N))
         part = part[reason[part] == ""]  # the hoops that can be aimed at
         if len(part):
-            choice = choose(arm, release, centres[part], opts, floor)
-            tracked, position, velocity, picked_up, fly = execute(arm, opts, choice, record=False)
-            made = np.zeros(len(fly), dtype=bool)
-            if fly.any():
-                targets = ([objects[i] for i in part[fly]] if objects
-                           else hoops_facing(centres[part][fly], release))
-                made[fly] = np.asarray(fly_outcomes(position[fly], velocity[fly], targets)[0], dtype=bool)
-            outcome[part], feasible[part], reason[part] = outcome_reasons(choice, tracked, picked_up, fly, made,
-                                                                          opts)
+            prediction = predict(arm, release, [targets[i] for i in part], opts)
+            outcome[part], feasible[part], reason[part] = prediction.outcome, prediction.feasible, prediction.reason
+            choice = prediction.choice
             thrown = choice.status != "unreachable"
             speed[part] = np.where(thrown, np.linalg.norm(choice.v0, axis=-1), np.nan)
             peak[part] = np.where(thrown, choice.peak_speed_ratio.max(-1), np.nan)

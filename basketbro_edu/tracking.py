@@ -6,12 +6,14 @@
 1. re-splines from the actual state (q_k, qdot_k) to the target with the remaining time (e - k) dt, exactly as
    ``basketbro_edu.splines`` builds a segment (``c = M(T) b``);
 2. takes that spline's state one step later, (q_s, qdot_s) at tau = dt;
-3. clamps each joint velocity to [-qdot_max, qdot_max] and each step q_s - q_k to [-qdot_max dt, qdot_max dt]
-   (so the average speed over the step obeys the limit too);
-4. integrates and clamps the position to [q_min, q_max]; a joint stopped by a position limit stops
-   (its velocity becomes 0).
+3. enforces the limits with a clamp function (``clamp``, default ``per_joint_clamp``, the report's): each joint
+   velocity to [-qdot_max, qdot_max] and each step q_s - q_k to [-qdot_max dt, qdot_max dt] (so the average
+   speed over the step obeys the limit too), the position to [q_min, q_max]; a joint stopped by a position
+   limit stops (its velocity becomes 0).
 
-A clamp that changes a value by more than 1e-12 marks that joint and sample as saturated.
+A clamp that changes a value by more than 1e-12 marks that joint and sample as saturated. The clamp is the one
+place that decides how limits are enforced: any function with ``per_joint_clamp``'s signature can replace it
+(for example one that scales the whole joint velocity vector down, keeping its direction).
 
 Limits are therefore never exceeded at any sample. When no clamp binds, step 1 rebuilds the very spline being
 followed (a cubic is fixed by its end states), so the clamped execution equals the ideal one to rounding.
@@ -25,38 +27,15 @@ Everything is vectorised over a batch of N shots: arrays of shape (N, 4); only t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ._checks import JOINT_VECTOR, as_batch, as_choice, as_scalar
+from .results import Tracked
 from .splines import boundary_matrix, monomials
 
 TRACKING_MODES = ("clamped", "ideal")
 #: A clamp that changes a value by less than this (m, rad, m/s, rad/s) is rounding, not saturation.
 _ROUNDING = 1e-12
-
-
-@dataclass(frozen=True)
-class Tracked:
-    """The executed joint motion of N shots sampled at ``rate`` Hz.
-
-    ``t`` (K,) in s. With ``record=True``: ``q``, ``qdot`` (N, K, 4) and ``saturated`` (N, K, 4) (True where a
-    clamp changed that joint's velocity, step or position at that sample); else these are None.
-    ``segment_ends`` (S,) are the sample indices where each segment's target was due, ``q_end`` and ``qdot_end``
-    (N, S, 4) the actual states there, and ``saturated_in_segment`` (N, S, 4) whether a joint was clamped at
-    any sample of that segment.
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    qdot: np.ndarray
-    saturated: np.ndarray
-    segment_ends: np.ndarray
-    q_end: np.ndarray
-    qdot_end: np.ndarray
-    saturated_in_segment: np.ndarray
-    tracking: str
 
 
 def _targets(segments, q_start):
@@ -87,7 +66,29 @@ def _targets(segments, q_start):
     return steps, state, targets
 
 
-def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, record=True):
+def per_joint_clamp(q_now, q_spline, qdot_spline, limits, dt):
+    """The report's limit enforcement: each joint on its own (steps 3 and 4 of the module docstring).
+
+    ``q_now`` (N, 4) is the actual position, ``q_spline`` and ``qdot_spline`` (N, 4) the re-spline's state one
+    step later, ``limits`` the arm (``q_min``, ``q_max``, ``qdot_max``, each (4,)), ``dt`` the step in s.
+    Returns the next actual ``(q, qdot)``: the velocity clipped to +-qdot_max, the step to +-qdot_max dt, the
+    position to [q_min, q_max], and a joint stopped by a position limit at rest.
+
+    >>> from basketbro_edu.arm import Arm
+    >>> q, qdot = per_joint_clamp(np.zeros((1, 4)), np.full((1, 4), 0.1), np.full((1, 4), 20.0), Arm(), 0.01)
+    >>> q.round(3).tolist(), qdot.tolist()
+    ([[0.04, 0.08, 0.04, 0.1]], [[4.0, 8.0, 4.0, 12.0]])
+    """
+    v_max = np.asarray(limits.qdot_max, dtype=float)
+    step_max = v_max * dt
+    qdot = np.minimum(np.maximum(qdot_spline, -v_max), v_max)
+    q_try = q_now + np.minimum(np.maximum(q_spline - q_now, -step_max), step_max)
+    q = np.minimum(np.maximum(q_try, limits.q_min), limits.q_max)
+    qdot[q != q_try] = 0.0
+    return q, qdot
+
+
+def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, record=True, clamp=per_joint_clamp):
     """Execute a chain of segments from ``q_start`` (at rest) for a batch of shots; returns ``Tracked``.
 
     Parameters
@@ -107,6 +108,9 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         3 for cubic Hermite segments (the report), 5 for quintic (zero boundary accelerations).
     record:
         Keep every sample (N, K, 4); ``False`` keeps only the states at the segment ends (for make maps).
+    clamp:
+        How the limits are enforced at each sample of the clamped tracker: ``per_joint_clamp`` (the report's)
+        or any function with its signature.
 
     >>> from basketbro_edu.arm import Arm
     >>> arm = Arm()
@@ -145,9 +149,6 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
     longest = max(steps)
     W = monomials(dt) @ boundary_matrix(dt * np.arange(1, longest + 1), order)  # (longest, 3, 6)
     W_start, W_goal = W[:, :, :3], W[:, :, 3:]
-    v_max = np.asarray(arm.qdot_max, dtype=float)
-    step_max = v_max * dt
-    q_min, q_max = np.asarray(arm.q_min, dtype=float), np.asarray(arm.q_max, dtype=float)
     # Row-major (3, N * 4) states (q, qdot, qddot) so each re-spline is one small matrix product.
     X = np.ascontiguousarray(state.transpose(1, 0, 2)).reshape(3, -1)
     k = 0
@@ -157,10 +158,7 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
             spline = (W_start[remaining - 1] @ X + W_goal[remaining - 1] @ G).reshape(3, n, 4)
             q_now = X[0].reshape(n, 4)
             q_s, v_s = spline[0], spline[1]
-            v_new = np.minimum(np.maximum(v_s, -v_max), v_max)
-            q_try = q_now + np.minimum(np.maximum(q_s - q_now, -step_max), step_max)
-            q_new = np.minimum(np.maximum(q_try, q_min), q_max)
-            v_new[q_new != q_try] = 0.0
+            q_new, v_new = clamp(q_now, q_s, v_s, arm, dt)
             # Without a clamp q_new equals q_s to rounding; any clamp that matters moves it (or v) further.
             saturated = (np.abs(q_new - q_s) > _ROUNDING) | (np.abs(v_new - v_s) > _ROUNDING)
             X = np.stack([q_new, v_new, np.where(saturated, 0.0, spline[2])]).reshape(3, -1)

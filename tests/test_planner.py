@@ -8,7 +8,7 @@ from hypothesis.extra.numpy import arrays
 
 from basketbro_edu import court
 from basketbro_edu.arm import Arm
-from basketbro_edu.planner import motion_check, null_space_speed, options, plan_shot
+from basketbro_edu.planner import ShotOptions, motion_check, null_space_speed, plan_shot
 from basketbro_edu.shot import simulate_shot
 
 FULL_COURT_HOOP = np.array([court.DEFAULT_RELEASE[0] + 28.0, 0.0, court.DEFAULT_HOOP[2]])
@@ -128,7 +128,7 @@ def test_strategies_choose_their_flight_times():
 
 def test_motion_check_sees_the_windup_not_only_the_release_instant():
     arm = Arm()
-    opts = options()
+    opts = ShotOptions()
     q_rel = np.array([0.0, 0.5, 0.3, 0.5])
     ratio, past = motion_check(arm, opts, arm.home, q_rel, np.zeros(4))
     assert np.all(ratio < 1) and np.all(past == 0)
@@ -172,12 +172,11 @@ def test_the_arm_must_be_an_arm():
 
 @pytest.mark.parametrize("strategy", ["planned", "fixed", "min_speed", "clean_entry"])
 def test_the_locked_arm_pulled_toward_home_releases_in_the_branch_nearest_home_for_every_strategy(strategy):
-    from basketbro_edu import ik
     from basketbro_edu.planner import home_distance
 
     arm = Arm(lock_prismatic=True)
     plan = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy, secondary="home")
-    branches = ik.solutions(arm, court.DEFAULT_RELEASE).configurations
+    branches = arm.ik_solutions(court.DEFAULT_RELEASE).configurations
     assert len(branches) > 1
     np.testing.assert_allclose(plan.q_rel, branches[np.argmin(home_distance(arm, branches))], atol=1e-12)
     result = simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy, secondary="home")
@@ -203,11 +202,49 @@ def test_a_hoop_at_the_release_point_or_on_the_floor_is_a_value_error_naming_hoo
     from basketbro_edu.hoop import Hoop
 
     arm = Arm(lock_prismatic=True)
-    with pytest.raises(ValueError, match="hoop must differ from release"):
+    with pytest.raises(ValueError, match="hoop must .*at the release point"):
         function(arm, release, release)
     for hoop in ([4.5, 0.0, court.FLOOR_Z - 0.5], [4.5, 0.0, court.FLOOR_Z + court.BALL_RADIUS],
                  Hoop([4.5, 0.0, 0.0], floor_z=0.0)):
-        with pytest.raises(ValueError, match="hoop must be above the floor"):
+        with pytest.raises(ValueError, match="hoop must .*not above the floor"):
             function(arm, release, hoop)
     # a rim just high enough is a shot
     assert function(arm, release, [4.5, 0.0, court.FLOOR_Z + court.BALL_RADIUS + 0.01]) is not None
+
+
+def test_a_new_strategy_is_one_registry_entry_and_the_planner_searches_it():
+    from basketbro_edu import ballistics, cli
+    from basketbro_edu.strategies import STRATEGIES, Strategy
+
+    def steep_time(release, hoops, entry_bound, options):  # the README's "Extending" example
+        t = ballistics.flight_time_for_entry_angle(release, hoops, np.radians(60.0))
+        return np.reshape(t, (-1, 1)), np.ones(len(hoops), bool)
+
+    STRATEGIES["steep"] = Strategy("steep", "a 60 deg entry", steep_time, release="every_branch",
+                                   null_space="optimal")
+    try:
+        plan = plan_shot(Arm(qdot_max=[20.0] * 4), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="steep")
+        assert plan.strategy == "steep" and np.degrees(plan.entry_angle) == pytest.approx(60.0)
+        assert simulate_shot(Arm(qdot_max=[20.0] * 4), court.DEFAULT_RELEASE, court.DEFAULT_HOOP,
+                             strategy="steep").outcome == plan.expected_outcome
+        assert cli.build_parser().parse_args(["shoot", "--strategy", "steep"]).strategy == "steep"
+    finally:
+        del STRATEGIES["steep"]
+    with pytest.raises(ValueError, match="strategy"):
+        plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy="steep")
+
+
+def test_unknown_options_and_several_hoops_are_refused_by_name():
+    with pytest.raises(ValueError, match="flight_tme is not a shot option"):
+        plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, flight_tme=1.0)
+    for hoops in ([court.DEFAULT_HOOP, court.DEFAULT_HOOP + 1.0], np.empty((0, 3))):
+        for function in (plan_shot, simulate_shot):
+            with pytest.raises(ValueError, match="hoop must be one"):
+                function(Arm(), court.DEFAULT_RELEASE, hoops)
+
+
+@pytest.mark.parametrize("pile", [[1.0, 0.5, court.FLOOR_Z], [0.0, 0.0, 5.5], [4.0, 4.0, -1.38]])
+def test_a_pile_below_the_floor_or_beyond_reach_is_refused_by_name(pile):
+    for function in (plan_shot, simulate_shot):
+        with pytest.raises(ValueError, match="pile must"):
+            function(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, pile=pile)

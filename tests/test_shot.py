@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from basketbro_edu import court, ik
+from basketbro_edu import court
 from basketbro_edu.arm import Arm
-from basketbro_edu.planner import choose, entry_floor_of, execute, options, plan_shot
+from basketbro_edu.hoop import shot_hoops
+from basketbro_edu.planner import ShotOptions, plan_shot, predict
 from basketbro_edu.shot import CHUNK, LONG_MAP_CHUNKS, MakeMap, make_map, simulate_shot
 
 MODES = [False, True]
@@ -18,7 +19,7 @@ def random_releases(arm, rng, n):
     found = []
     while len(found) < n:
         p = np.array([*rng.uniform(-reach, reach, 2), rng.uniform(0.0, 0.8 * reach)])
-        if 0.3 < np.linalg.norm(p[:2]) and np.linalg.norm(p) < reach and ik.reachable(arm, p):
+        if 0.3 < np.linalg.norm(p[:2]) and np.linalg.norm(p) < reach and arm.reachable(p):
             found.append(p)
     return found
 
@@ -37,9 +38,9 @@ def workspace_releases(arm, rng, n):
     while len(found) < n:
         p = rng.uniform(-reach, reach, 3)
         if (np.linalg.norm(p) >= reach or p[2] <= court.FLOOR_Z + court.BALL_RADIUS + 0.01
-                or not ik.reachable(arm, p)):
+                or not arm.reachable(p)):
             continue
-        if arm.min_singular_value(ik.solutions(arm, p).configurations).max() >= WELL_CONDITIONED:
+        if arm.min_singular_value(arm.ik_solutions(p).configurations).max() >= WELL_CONDITIONED:
             found.append(p)
     return found
 
@@ -104,11 +105,11 @@ def test_expected_outcome_equals_the_simulated_outcome(lock):
 def test_no_sample_of_a_clamped_shot_exceeds_a_limit(lock, strategy):
     arm = Arm(lock_prismatic=lock, qdot_max=[2.0, 2.5, 2.0, 3.5])  # tight: many joints saturate
     rng = np.random.default_rng(40 + lock)
-    opts = options(strategy=strategy)
+    opts = ShotOptions(strategy=strategy)
     saturated = 0
     for release in random_releases(arm, rng, 5):
-        choice = choose(arm, release, random_hoops(release, rng, 200), opts, entry_floor_of(None))
-        tracked = execute(arm, opts, choice, record=True)[0]
+        tracked = predict(arm, release, shot_hoops(random_hoops(release, rng, 200), release), opts,
+                          record=True).tracked
         assert np.all(np.abs(tracked.qdot) <= arm.qdot_max)
         assert np.all((tracked.q >= arm.q_min) & (tracked.q <= arm.q_max))
         saturated += tracked.saturated.any(axis=(1, 2)).sum()
@@ -119,13 +120,13 @@ def test_no_sample_of_a_clamped_shot_exceeds_a_limit(lock, strategy):
 def test_when_no_limit_binds_the_ball_leaves_with_v0(lock):
     arm = Arm(lock_prismatic=lock, qdot_max=GENEROUS)
     rng = np.random.default_rng(50 + lock)
-    opts = options()
+    opts = ShotOptions()
     for release in random_releases(arm, rng, 5):
-        choice = choose(arm, release, random_hoops(release, rng, 200), opts, entry_floor_of(None))
-        tracked, position, velocity, _, _ = execute(arm, opts, choice, record=False)
-        assert not tracked.saturated_in_segment.any()
-        np.testing.assert_allclose(velocity, choice.v0, atol=1e-9)
-        np.testing.assert_allclose(position, np.broadcast_to(release, position.shape), atol=1e-9)
+        prediction = predict(arm, release, shot_hoops(random_hoops(release, rng, 200), release), opts)
+        assert not prediction.tracked.saturated_in_segment.any()
+        np.testing.assert_allclose(prediction.velocity, prediction.choice.v0, atol=1e-9)
+        np.testing.assert_allclose(prediction.position, np.broadcast_to(release, prediction.position.shape),
+                                   atol=1e-9)
 
 
 @pytest.mark.parametrize("lock", MODES)

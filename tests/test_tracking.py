@@ -92,3 +92,22 @@ def test_bad_arguments_are_rejected_by_name(kwargs, name):
     segments = arguments.pop("segments")
     with pytest.raises(ValueError, match=name):
         track(arm, arm.home, segments, **arguments)
+
+
+def test_the_clamp_is_a_seam_another_enforcement_plugs_in():
+    def scaled_clamp(q_now, q_spline, qdot_spline, limits, dt):  # the README's "Extending" example
+        scale = np.max(np.abs(qdot_spline) / limits.qdot_max, axis=-1, keepdims=True)
+        qdot = qdot_spline / np.maximum(scale, 1.0)
+        q = np.clip(q_now + qdot * dt, limits.q_min, limits.q_max)
+        return q, np.where(q == q_now + qdot * dt, qdot, 0.0)
+
+    arm = Arm()
+    segments = _random_segments(arm, np.random.default_rng(7), 200)
+    run = track(arm, arm.home, segments, clamp=scaled_clamp)
+    ratio = np.abs(run.qdot) / arm.qdot_max
+    assert np.all(ratio <= 1 + 1e-12) and run.saturated.any()
+    # scaling keeps the direction: where one joint is at its limit, the others are scaled alike, not clipped
+    moving = ratio.max(-1) > 0.999
+    assert moving.any()
+    per_joint = track(arm, arm.home, segments)
+    assert not np.allclose(run.q, per_joint.q)

@@ -26,8 +26,8 @@ import numpy as np
 
 from .. import court
 from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
+from ..strategies import STRATEGIES
 
-STRATEGIES = ("planned", "fixed", "min_speed", "clean_entry")
 
 #: Slider ranges (m): wide enough to leave the locked arm's 2 m and the free arm's 5 m workspace.
 RELEASE_RANGES = ((-3.0, 5.0), (-3.0, 3.0), (-1.4, 4.5))
@@ -137,7 +137,7 @@ class ShotLab(_Panel):
         ]
         self.hoop_sliders = [_slider(f"hoop {axes[i]} [m]", *HOOP_RANGES[i], court.DEFAULT_HOOP[i], 0.05) for i in range(3)]
         self.lock = widgets.Checkbox(value=self.base_arm.lock_prismatic, description="lock the prismatic joint (d = 0)")
-        self.strategy = widgets.Dropdown(options=STRATEGIES, value="planned", description="strategy")
+        self.strategy = widgets.Dropdown(options=list(STRATEGIES), value=next(iter(STRATEGIES)), description="strategy")
         self.speed_scale = _slider("velocity-limit scale", 0.2, 3.0, 1.0, 0.05)
         self.secondary = widgets.Checkbox(value=False, description="secondary task: pull toward home")
         self._throw_shown = False
