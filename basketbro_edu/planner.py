@@ -61,7 +61,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ballistics, court, ik
-from ._checks import as_choice, as_scalar, as_vector
+from ._checks import as_arm, as_choice, as_position, as_scalar
 from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM
 from .flight import fly, fly_outcomes
 from .hoop import aim_problems, shot_hoops
@@ -121,7 +121,7 @@ class ShotOptions:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        pile = court.DEFAULT_PILE.copy() if self.pile is None else as_vector(self.pile, "pile")
+        pile = court.DEFAULT_PILE.copy() if self.pile is None else as_position(self.pile, "pile")
         if pile[2] < court.FLOOR_Z + court.BALL_RADIUS - _POSITION_TOL:
             raise ValueError(f"pile must be on or above the floor (z >= {court.FLOOR_Z + court.BALL_RADIUS:.2f} m, "
                              f"the ball resting on it), got {self.pile!r}")
@@ -557,13 +557,6 @@ def shot_plan(arm, release, hoop, opts, prediction, i=0):
     )
 
 
-def check_arm(arm):
-    """The arm, or a ValueError naming ``arm`` for anything else."""
-    if not all(hasattr(arm, a) for a in ("fk", "jacobian", "qdot_max", "lock_prismatic", "ik_solutions")):
-        raise ValueError(f"arm must be a basketbro_edu.Arm, got {arm!r}")
-    return arm
-
-
 def one_hoop(release, hoop):
     """The single Hoop a shot from ``release`` aims at (``hoop.shot_hoops``); ValueError naming ``hoop`` for
     several, none, or one the shot cannot be aimed at (``hoop.aim_problems``)."""
@@ -597,7 +590,7 @@ def plan_shot(arm, release, hoop, **options):
     'release (0.00, 0.00, 2.31) is outside the workspace of the locked arm (|p| = 2.31 m > 2 m): move it closer'
     """
     opts = shot_options(options)
-    release = as_vector(release, "release")
-    arm = check_arm(arm)
+    release = as_position(release, "release")
+    arm = as_arm(arm)
     target = one_hoop(release, hoop)
     return shot_plan(arm, release, target, opts, predict(arm, release, [target], opts))

@@ -16,10 +16,10 @@ import sys
 import numpy as np
 
 from . import court
-from ._checks import as_vector
+from ._checks import as_arm, as_count, as_position
 from .arm import JOINT_NAMES
 from .hoop import aim_problems, shot_hoops
-from .planner import (PICKUP_SEGMENT, RELEASE_SEGMENT, check_arm, one_hoop, predict, shot_options, shot_plan)
+from .planner import PICKUP_SEGMENT, RELEASE_SEGMENT, one_hoop, predict, shot_options, shot_plan
 from .results import Event, MakeMap, ShotResult
 
 
@@ -92,8 +92,8 @@ def simulate_shot(arm, release, hoop, **options):
     ('made', 'made', ['pickup', 'release'])
     """
     opts = shot_options(options)
-    release = as_vector(release, "release")
-    arm = check_arm(arm)
+    release = as_position(release, "release")
+    arm = as_arm(arm)
     hoop_object = one_hoop(release, hoop)
     prediction = predict(arm, release, [hoop_object], opts, record=True)
     plan = shot_plan(arm, release, hoop_object, opts, prediction)
@@ -175,13 +175,12 @@ def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, **options):
     ['the hoop is at the release point (0.80, 0.00, 1.20): move it away']
     """
     opts = shot_options(options)
-    release = as_vector(release, "release")
-    arm = check_arm(arm)
+    release = as_position(release, "release")
+    arm = as_arm(arm)
     targets = shot_hoops(hoops, release, "hoops")
     if progress is not None and not isinstance(progress, (bool, np.bool_)):
         raise ValueError(f"progress must be None (automatic), True or False, got {progress!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk must be a positive number of hoops, got {chunk!r}")
+    chunk = as_count(chunk, "chunk", "hoops per batch", 1, 10**9)
     N = len(targets)
     centres = np.array([h.center for h in targets]).reshape(N, 3)
     if progress is None:
