@@ -28,9 +28,14 @@ import numpy as np
 #: positions, speeds and times stay far from float overflow.
 MAX_COORDINATE = 1e6
 #: Sample rates, Hz, of simulations and tracking (the report's 100 Hz is the default).
-RATE_RANGE = (1.0, 1000.0)
+RATE_RANGE = (1.0, 10_000.0)
 #: Durations, s, of a motion phase, a flight time or a flight's time limit.
 DURATION_RANGE = (0.001, 60.0)
+#: Most samples one simulation takes (its duration times its rate): the work of a call stays bounded even
+#: where each range alone would allow more (60 s at 10 kHz).
+MAX_SAMPLES = 100_000
+#: Flight times, s, given to the ballistics formulas (a ball 1e6 m away needs 450 s at least speed).
+FLIGHT_TIME_RANGE = (0.001, 1000.0)
 #: Start times, s (``fly``'s ``t0``): beyond 1e6 s a millisecond is below float resolution of the clock.
 TIME_RANGE = (-1e6, 1e6)
 #: Ball speeds, m/s, ``fly`` accepts (three times the speed of sound; a throw is about 10 m/s).
@@ -198,6 +203,21 @@ def as_real_array(value, name: str, what: str) -> np.ndarray:
     return array
 
 
+def as_points(value, name: str, what: str = "positions in metres") -> np.ndarray:
+    """Any batch of points, shape ``(..., 3)``, finite and within ``MAX_COORDINATE`` on every axis.
+
+    >>> as_points([[[0, 0, 1]]], "points").shape
+    (1, 1, 3)
+    """
+    expected = f"a finite (..., 3) array of {what}"
+    array = _as_float_array(value, name, expected)
+    if array.ndim == 0 or array.shape[-1] != 3:
+        raise ValueError(f"{name} must be {expected}, got an array of shape {array.shape}")
+    _require_finite(array, name, f"a (..., 3) array of {what}", value)
+    _require_within(array, name, f"a (..., 3) array of {what}", MAX_COORDINATE)
+    return array
+
+
 def _range_text(low, high) -> str:
     if low is not None and high is not None:
         return f" in [{_number(low)}, {_number(high)}]"
@@ -239,6 +259,43 @@ def as_scalar(value, name: str, what: str, *, positive: bool = False, nonnegativ
             or (low is not None and number < low) or (high is not None and number > high)):
         raise ValueError(f"{name} must be {expected}, got {shown(value)}")
     return number
+
+
+def as_scalars(value, name: str, what: str, n=None, *, positive: bool = False, low=None, high=None) -> np.ndarray:
+    """One number (as a 0-d array) or an ``(n,)`` array of them (any length if ``n`` is None), each as ``as_scalar``.
+
+    >>> as_scalars([0.5, 1.0], "t", "flight time in seconds", 2, positive=True).tolist()
+    [0.5, 1.0]
+    >>> as_scalars([0.5, -1.0], "t", "flight time in seconds", 2, positive=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: t must be a positive flight time in seconds or a (2,) array of them, got [0.5, -1.0]
+    """
+    if not isinstance(value, (list, tuple, np.ndarray)) or np.ndim(value) == 0:
+        return np.asarray(as_scalar(value, name, what, positive=positive, low=low, high=high))
+    qualifier = "positive " if positive else ""
+    expected = (f"{_article(qualifier + what)} {qualifier}{what}{_range_text(low, high)} "
+                f"or a ({'N' if n is None else n},) array of them")
+    array = _as_float_array(value, name, expected)
+    if (array.ndim != 1 or (n is not None and len(array) != n) or not np.all(np.isfinite(array))
+            or (positive and np.any(array <= 0)) or (low is not None and np.any(array < low))
+            or (high is not None and np.any(array > high))):
+        raise ValueError(f"{name} must be {expected}, got {shown(value)}")
+    return array
+
+
+def check_samples(duration: float, rate: float, names: str) -> None:
+    """Refuse a simulation of ``duration`` s at ``rate`` Hz taking more than ``MAX_SAMPLES`` samples.
+
+    >>> check_samples(60.0, 10_000.0, "t_max and rate")
+    Traceback (most recent call last):
+    ...
+    ValueError: t_max and rate must give at most 100000 samples (duration 60 s times rate 10000 Hz), got 600000
+    """
+    samples = duration * rate
+    if samples > MAX_SAMPLES:
+        raise ValueError(f"{names} must give at most {MAX_SAMPLES} samples (duration {duration:g} s times rate "
+                         f"{rate:g} Hz), got {samples:.0f}")
 
 
 def as_count(value, name: str, what: str, low: int, high: int) -> int:

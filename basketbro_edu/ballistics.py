@@ -24,14 +24,16 @@ A ball descending at ``beta`` sees the rim opening foreshortened to ``2 r_rim si
 ball's diameter ``2 r_ball``, hence the clean-entry bound ``beta > asin(r_ball / r_rim)`` (about 31.7 deg).
 
 Every function takes ``(3,)`` positions, or ``(N, 3)`` arrays (and ``(N,)`` times) for many shots at once;
-one formula serves both. Units: m, s, rad.
+one formula serves both. Units: m, s, rad. Inputs (``basketbro_edu._checks``): positions within 1e6 m of the
+origin on every axis, flight times in [0.001, 1000] s, ``g`` in [0.1, 100] m/s^2; every result is then finite
+except ``t_hi = inf`` where ``clean_entry_flight_times`` says so.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._checks import as_batch, as_scalar
+from ._checks import FLIGHT_TIME_RANGE, GRAVITY_RANGE, as_positions, as_scalar, as_scalars
 from .court import BALL_RADIUS, G, RIM_RADIUS
 
 #: The clean-entry angle, rad: ``asin(BALL_RADIUS / RIM_RADIUS)``, about 31.7 deg.
@@ -68,8 +70,8 @@ def shot_geometry(release, hoop):
     ...
     ValueError: hoop must differ from release (a shot needs somewhere to go), got hoop == release == [1.0, 2.0, 3.0]
     """
-    p_rel, single_rel = as_batch(release, "release")
-    p_hoop, single_hoop = as_batch(_centre(hoop), "hoop")
+    p_rel, single_rel = as_positions(release, "release")
+    p_hoop, single_hoop = as_positions(_centre(hoop), "hoop")
     if len(p_rel) != len(p_hoop) and 1 not in (len(p_rel), len(p_hoop)):
         raise ValueError(
             f"release and hoop must have the same number of rows (or one of them a single (3,) position), "
@@ -88,19 +90,9 @@ def shot_geometry(release, hoop):
 
 
 def _times(t, n: int, name: str = "t") -> np.ndarray:
-    """A positive finite flight time (0-d), or ``(n,)`` of them (any length when ``n`` is 1)."""
-    if np.ndim(t) == 0:
-        return np.asarray(as_scalar(t, name, "flight time in seconds", positive=True))
-    try:
-        times = np.asarray(t, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive flight time in seconds or an (N,) array of them") from None
-    if times.ndim != 1 or (n != 1 and len(times) != n) or not np.all(np.isfinite(times)) or np.any(times <= 0):
-        raise ValueError(
-            f"{name} must be a positive flight time in seconds or an ({n},) array of positive finite times, "
-            f"got {t!r}"
-        )
-    return times
+    """A flight time (0-d) in FLIGHT_TIME_RANGE, or ``(n,)`` of them (any length when ``n`` is 1)."""
+    low, high = FLIGHT_TIME_RANGE
+    return as_scalars(t, name, "flight time in seconds", None if n == 1 else n, low=low, high=high)
 
 
 def _shot_and_times(release, hoop, t):
@@ -113,7 +105,13 @@ def _shot_and_times(release, hoop, t):
 
 
 def _gravity(g) -> float:
-    return as_scalar(g, "g", "gravitational acceleration in m/s^2", positive=True)
+    low, high = GRAVITY_RANGE
+    return as_scalar(g, "g", "gravitational acceleration in m/s^2", low=low, high=high)
+
+
+def _length(d):
+    """``|d|`` row by row, without the underflow of squaring (points 1e-170 apart are not 0 apart)."""
+    return np.hypot(np.hypot(d[:, 0], d[:, 1]), d[:, 2])
 
 
 def _out(value, single: bool):
@@ -135,7 +133,7 @@ def release_velocity(release, hoop, t, g=G):
     >>> release_velocity([0, 0, 0], [4, 0, 0], 0.0)
     Traceback (most recent call last):
     ...
-    ValueError: t must be a positive flight time in seconds, got 0.0
+    ValueError: t must be a flight time in seconds in [0.001, 1000], got 0.0
     """
     d, t, single = _shot_and_times(release, hoop, t)
     g = _gravity(g)
@@ -165,7 +163,7 @@ def min_speed_flight_time(release, hoop, g=G):
     1.009638
     """
     d, single = shot_geometry(release, hoop)
-    return _out(np.sqrt(2.0 * np.linalg.norm(d, axis=1) / _gravity(g)), single)
+    return _out(np.sqrt(2.0 * _length(d) / _gravity(g)), single)
 
 
 def min_release_speed(release, hoop, g=G):
@@ -175,7 +173,8 @@ def min_release_speed(release, hoop, g=G):
     9.396276
     """
     d, single = shot_geometry(release, hoop)
-    return _out(np.sqrt(_gravity(g) * (np.linalg.norm(d, axis=1) + d[:, 2])), single)
+    # L + dz >= 0 exactly (L >= |dz|); the maximum keeps a rounding below 0 from giving NaN
+    return _out(np.sqrt(_gravity(g) * np.maximum(_length(d) + d[:, 2], 0.0)), single)
 
 
 def _horizontal(d):
@@ -233,12 +232,7 @@ def _time_for_angle(d, angle, g):
 
 
 def _angles(angle, n, name):
-    if np.ndim(angle) == 0:
-        return np.asarray(as_scalar(angle, name, "angle in radians"))
-    values = np.asarray(angle, dtype=np.float64)
-    if values.shape != (n,) or not np.all(np.isfinite(values)):
-        raise ValueError(f"{name} must be an angle in radians or an ({n},) array of finite angles, got {angle!r}")
-    return values
+    return as_scalars(angle, name, "angle in radians", n)
 
 
 def flight_time_for_entry_angle(release, hoop, angle, g=G):

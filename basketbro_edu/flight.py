@@ -37,9 +37,10 @@ import math
 
 import numpy as np
 
-from ._checks import as_batch, as_choice, as_scalar, as_vector
+from ._checks import (DURATION_RANGE, GRAVITY_RANGE, RATE_RANGE, SPEED_RANGE, TIME_RANGE, as_batch, as_choice,
+                      as_count, as_position, as_positions, as_scalar, as_vector, check_samples)
 from .court import BALL_RADIUS, DEFAULT_RATE, G
-from .hoop import (REPORT_MAKE_RADIUS, RULES, Hoop, as_hoop, board_distance, hoop_arrays, rim_distance, shot_hoops,
+from .hoop import (REPORT_MAKE_RADIUS, RULES, Hoop, _board_distance, _rim_distance, as_hoop, hoop_arrays, shot_hoops,
                    through_ring)
 from .results import Event, Flight
 
@@ -51,6 +52,8 @@ T_MAX = 5.0
 STUCK_TIME = 0.5
 #: Most contacts in one flight; beyond it the ball is resting on the rim and the flight ends as a miss.
 MAX_CONTACTS = 100
+#: The largest ``max_contacts`` accepted.
+MAX_CONTACTS_LIMIT = 1000
 #: Precision of contact times, s.
 TIME_TOL = 1e-12
 #: Longest bracketing step when searching for a contact, s.
@@ -228,14 +231,15 @@ def _next_event(p, v, a, span, hoop, rule, from_below):
         zc, reach = hoop.center[2], hoop.contact_distance
         if math.dist(p, hoop.center) - travel <= hoop.ring_radius + reach:
             rim = first_contact(p, v, a, _windows(p[2], v[2], a[2], zc - reach, zc + reach, horizon),
-                                hoop.rim_distance, reach)
+                                lambda x: _rim_distance(x, hoop.center, hoop.ring_radius), reach)
             if rim is not None:
                 contact, horizon = ("rim", rim[0], rim[1]), rim[0]
         n, board = hoop.facing, hoop.backboard_center
         if math.dist(p, board) - travel <= 0.5 * math.hypot(hoop.backboard_width, hoop.backboard_height) + BALL_RADIUS:
             q0, qv, qa = np.dot(p - board, n), np.dot(v, n), np.dot(a, n)
             hit = first_contact(p, v, a, _windows(q0, qv, qa, -BALL_RADIUS, BALL_RADIUS, horizon),
-                                hoop.board_distance, BALL_RADIUS)
+                                lambda x: _board_distance(x, board, n, hoop.backboard_width,
+                                                          hoop.backboard_height), BALL_RADIUS)
             if hit is not None and hit[0] < horizon:
                 contact, horizon = ("backboard", hit[0], hit[1]), hit[0]
 
@@ -299,17 +303,28 @@ def _simulate(position, velocity, hoop, t0, rule, integrator, dt, t_max, g, max_
 
 
 def _options(t0, rate, rule, integrator, t_max, stuck_time, g, max_contacts):
-    t0 = as_scalar(t0, "t0", "start time in seconds")
-    rate = as_scalar(rate, "rate", "sample rate in Hz", positive=True)
+    """The options of ``fly`` checked against their documented ranges (``basketbro_edu._checks``)."""
+    t0 = as_scalar(t0, "t0", "start time in seconds", low=TIME_RANGE[0], high=TIME_RANGE[1])
+    rate = as_scalar(rate, "rate", "sample rate in Hz", low=RATE_RANGE[0], high=RATE_RANGE[1])
     if rule is not None:
         rule = as_choice(rule, "rule", RULES)
     integrator = as_choice(integrator, "integrator", _INTEGRATORS)
-    t_max = as_scalar(t_max, "t_max", "longest flight in seconds", positive=True)
-    stuck_time = as_scalar(stuck_time, "stuck_time", "time in seconds", nonnegative=True)
-    g = as_scalar(g, "g", "gravitational acceleration in m/s^2", positive=True)
-    if isinstance(max_contacts, bool) or not isinstance(max_contacts, (int, np.integer)) or max_contacts < 1:
-        raise ValueError(f"max_contacts must be a positive whole number, got {max_contacts!r}")
-    return t0, rate, rule, integrator, t_max, stuck_time, g, int(max_contacts)
+    t_max = as_scalar(t_max, "t_max", "longest flight in seconds", low=DURATION_RANGE[0], high=DURATION_RANGE[1])
+    stuck_time = as_scalar(stuck_time, "stuck_time", "time in seconds", low=0.0, high=DURATION_RANGE[1])
+    g = as_scalar(g, "g", "gravitational acceleration in m/s^2", low=GRAVITY_RANGE[0], high=GRAVITY_RANGE[1])
+    max_contacts = as_count(max_contacts, "max_contacts", "contacts", 1, MAX_CONTACTS_LIMIT)
+    check_samples(t_max + stuck_time, rate, "t_max, stuck_time and rate")
+    return t0, rate, rule, integrator, t_max, stuck_time, g, max_contacts
+
+
+def _check_speed(V, name):
+    """Ball velocities ``(N, 3)`` (m/s) must be no faster than ``SPEED_RANGE``: the contact search's work grows
+    with the speed."""
+    speed = np.hypot(np.hypot(V[:, 0], V[:, 1]), V[:, 2])
+    if np.any(speed > SPEED_RANGE[1]):
+        raise ValueError(f"{name} must be a ball velocity in m/s of speed at most {SPEED_RANGE[1]:g} m/s, got "
+                         f"a speed of {float(speed.max()):.6g} m/s")
+    return V
 
 
 def _check_above_floor(z, floor_z, name):
@@ -324,6 +339,11 @@ def fly(position, velocity, hoop, *, t0=0.0, rate=DEFAULT_RATE, rule=None, integ
     """Fly the ball from ``position`` (m) with ``velocity`` (m/s) at time ``t0`` (s) until its outcome.
 
     ``hoop`` is a ``Hoop`` or a ``(3,)`` centre (default Hoop). ``rule`` overrides ``hoop.rule``.
+    Ranges (``basketbro_edu._checks``): positions within 1e6 m of the origin on every axis, a speed of at most
+    1000 m/s, ``t0`` in [-1e6, 1e6] s, ``rate`` in [1, 10000] Hz, ``t_max`` in [0.001, 60] s, ``stuck_time`` in
+    [0, 60] s, ``g`` in [0.1, 100] m/s^2, ``max_contacts`` in [1, 1000], and at most 100,000 samples
+    (``(t_max + stuck_time) rate``, ``_checks.MAX_SAMPLES``): the work is bounded by that many samples and
+    ``max_contacts`` contact searches.
     Samples are taken at ``t0 + k / rate``: ``"free"`` before the outcome, ``"stuck"`` during the
     ``stuck_time`` after a make (position frozen, velocity zero), and a final ``"done"`` sample at or after the
     end. ``events`` lists every rim and backboard contact (with its unit normal), then ``"made"``, ``"floor"``
@@ -337,8 +357,9 @@ def fly(position, velocity, hoop, *, t0=0.0, rate=DEFAULT_RATE, rule=None, integ
     >>> str(flight.state[0]), str(flight.state[-1])
     ('free', 'done')
     """
-    position = as_vector(position, "position")
+    position = as_position(position, "position")
     velocity = as_vector(velocity, "velocity", what="velocity in m/s")
+    _check_speed(velocity[np.newaxis], "velocity")
     hoop = as_hoop(hoop)
     t0, rate, rule, integrator, t_max, stuck_time, g, max_contacts = _options(
         t0, rate, rule, integrator, t_max, stuck_time, g, max_contacts)
@@ -381,14 +402,14 @@ def fly_outcomes(positions, velocities, hoops, *, t0=0.0, rule=None, t_max=T_MAX
     every shot: each flight's rim-plane and floor crossings are solved as arrays, and a flight whose path
     provably stays clear of the rim and the backboard (sampled distances with a Lipschitz bound, the ball
     moving no faster than its speed at the ends of each window) is decided by them; the few that come near
-    the rim or the board go through ``fly``'s exact event solver.
+    the rim or the board go through ``fly``'s exact event solver. Inputs have ``fly``'s ranges.
 
     >>> made, t_made = fly_outcomes([[4.5, 0, 2.55], [4.0, 0, 2.55]], [0, 0, 0], [4.5, 0, 1.55])
     >>> made.tolist(), round(float(t_made[0]), 6)
     ([True, False], 0.451524)
     """
-    P, _ = as_batch(positions, "positions")
-    V, _ = as_batch(velocities, "velocities", what="velocity in m/s")
+    P, _ = as_positions(positions, "positions")
+    V = _check_speed(as_batch(velocities, "velocities", what="velocity in m/s")[0], "velocities")
     n = max(len(P), len(V))
     if {len(P), len(V)} - {1, n}:
         raise ValueError(f"positions and velocities must have the same number of rows, got {len(P)} and {len(V)}")
@@ -450,10 +471,10 @@ def _clear_of(P, V, az, t_end, H, which):
     n, board = H["facing"][idx], H["backboard_center"][idx]
     checks = [
         (band_pieces(p[:, 2], v[:, 2], a, zc - reach_rim - _BAND_PAD, zc + reach_rim + _BAND_PAD, t_end), reach_rim,
-         lambda x: rim_distance(x, H["center"][idx, None, None], ring[:, None, None])[0]),
+         lambda x: _rim_distance(x, H["center"][idx, None, None], ring[:, None, None])[0]),
         (band_pieces(np.sum((p - board) * n, axis=1), np.sum(v * n, axis=1), np.sum(acc * n, axis=1),
                      -BALL_RADIUS - _BAND_PAD, BALL_RADIUS + _BAND_PAD, t_end), np.full(len(idx), BALL_RADIUS),
-         lambda x: board_distance(x, board[:, None, None], n[:, None, None], H["backboard_width"][idx, None, None],
+         lambda x: _board_distance(x, board[:, None, None], n[:, None, None], H["backboard_width"][idx, None, None],
                                   H["backboard_height"][idx, None, None])[0]),
     ]
     ok = np.ones(len(idx), dtype=bool)

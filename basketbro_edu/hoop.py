@@ -42,7 +42,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._checks import as_batch, as_choice, as_scalar, as_vector
+from ._checks import (MAX_COORDINATE, as_choice, as_count, as_points, as_position, as_positions, as_real_array,
+                      as_scalar, as_vector)
 from .court import BALL_RADIUS, FLOOR_Z, RIM_RADIUS
 
 #: Radius of the rim's rod, m (FIBA: a rod of 16 to 20 mm diameter; we take the thickest).
@@ -61,6 +62,10 @@ BACKBOARD_RESTITUTION = 0.7
 RULES = ("regulation", "report")
 #: The report's make radius, m: the centre within 0.1 m of the hoop centre in its plane.
 REPORT_MAKE_RADIUS = 0.1
+#: Largest size (m) of a hoop part a Hoop accepts: rim and rod radii, board size, gap and placement.
+MAX_HOOP_SIZE = 100.0
+#: Most points ``Hoop.rim_points`` draws.
+MAX_RIM_POINTS = 100_000
 
 
 def default_facing(centers) -> np.ndarray:
@@ -117,17 +122,46 @@ def backboard_center(centers, facing, rim_radius=RIM_RADIUS, gap=BACKBOARD_GAP, 
     return out
 
 
+def _broadcast(name_shapes):
+    """The common shape of ``(name, shape)`` pairs, or a ValueError naming them all."""
+    try:
+        return np.broadcast_shapes(*(shape for _, shape in name_shapes))
+    except ValueError:
+        listed = ", ".join(f"{name} {shape}" for name, shape in name_shapes)
+        raise ValueError(f"the arguments must broadcast together, got {listed}") from None
+
+
+def _sizes(value, name, what):
+    """Positive sizes in metres, a number or an array, at most MAX_HOOP_SIZE."""
+    sizes = as_real_array(value, name, what)
+    if np.any(sizes < 0) or np.any(sizes > MAX_HOOP_SIZE):
+        raise ValueError(f"{name} must hold {what} in [0, {MAX_HOOP_SIZE:g}], got {value!r}")
+    return sizes
+
+
 def rim_distance(points, center, ring_radius):
     """Distance (m) from ``points`` (..., 3) to the horizontal circle of ``ring_radius`` about ``center``.
 
     Returns ``(distance (...,), unit normal (..., 3))``, the normal pointing from the circle's nearest point
     to the point (on the rim's axis every circle point is nearest; the one toward +x is taken). ``center``
-    and ``ring_radius`` broadcast against ``points``.
+    ((..., 3) m) and ``ring_radius`` (m, in [0, 100]) broadcast against ``points``.
 
     >>> d, n = rim_distance([[0.5, 0.0, 0.1]], [0.0, 0.0, 0.0], 0.2)
     >>> d.round(6).tolist(), n.round(6).tolist()
     ([0.316228], [[0.948683, 0.0, 0.316228]])
+    >>> rim_distance([0.5, 0.0, 0.1], [0.0, 0.0, 0.0], -0.2)
+    Traceback (most recent call last):
+    ...
+    ValueError: ring_radius must hold radii in metres in [0, 100], got -0.2
     """
+    points, center = as_points(points, "points"), as_points(center, "center")
+    radius = _sizes(ring_radius, "ring_radius", "radii in metres")
+    _broadcast([("points", points.shape), ("center", center.shape), ("ring_radius", radius.shape + (1,))])
+    return _rim_distance(points, center, radius)
+
+
+def _rim_distance(points, center, ring_radius):
+    """``rim_distance`` on checked arrays (the flight's contact search calls it thousands of times)."""
     rel = np.asarray(points, dtype=np.float64) - center
     rho = np.hypot(rel[..., 0], rel[..., 1])
     on_axis = rho < 1e-12  # there take the circle point toward +x
@@ -150,7 +184,24 @@ def board_distance(points, center, normal, width, height):
     >>> d, n = board_distance([[0.3, 0.0, 0.0], [0.0, 2.0, 0.0]], [0, 0, 0], [1, 0, 0], 2.0, 1.0)
     >>> d.tolist(), n.tolist()
     ([0.3, 1.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    >>> board_distance([0.3, 0.0, 0.0], [0, 0, 0], [1, 0, 1], 2.0, 1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: normal must be a horizontal unit vector (..., 3), got [1, 0, 1]
     """
+    points, center = as_points(points, "points"), as_points(center, "center")
+    n = as_real_array(normal, "normal", "unit vectors")
+    if n.ndim == 0 or n.shape[-1] != 3 or np.any(np.abs(n[..., 2]) > 1e-9) or np.any(
+            np.abs(np.hypot(n[..., 0], n[..., 1]) - 1.0) > 1e-9):
+        raise ValueError(f"normal must be a horizontal unit vector (..., 3), got {normal!r}")
+    width, height = _sizes(width, "width", "sizes in metres"), _sizes(height, "height", "sizes in metres")
+    _broadcast([("points", points.shape), ("center", center.shape), ("normal", n.shape),
+                ("width", width.shape + (1,)), ("height", height.shape + (1,))])
+    return _board_distance(points, center, n, width, height)
+
+
+def _board_distance(points, center, normal, width, height):
+    """``board_distance`` on checked arrays."""
     rel = np.asarray(points, dtype=np.float64) - center
     normal = np.asarray(normal, dtype=np.float64)
     u = np.stack([-normal[..., 1], normal[..., 0], np.zeros_like(normal[..., 0])], axis=-1)
@@ -166,7 +217,7 @@ def board_distance(points, center, normal, width, height):
 
 
 def _positive(value, name, what):
-    return as_scalar(value, name, what, positive=True)
+    return as_scalar(value, name, what, positive=True, high=MAX_HOOP_SIZE)
 
 
 @dataclass(frozen=True)
@@ -175,8 +226,10 @@ class Hoop:
 
     Parameters
     ----------
-    center: the centre of the rim circle, (3,) m, anywhere in space; the rim plane is horizontal.
-    rim_radius: inner radius of the rim, m. tube_radius: radius of the rim's rod, m.
+    center: the centre of the rim circle, (3,) m, anywhere within 1e6 m of the origin on every axis; the rim
+        plane is horizontal.
+    rim_radius: inner radius of the rim, m (above the ball's radius). tube_radius: radius of the rim's rod, m.
+        Every size and distance of the hoop is at most ``MAX_HOOP_SIZE`` (100 m).
     facing: horizontal direction from the board toward the shooter, (3,) (its z part is dropped, it is
         normalised); default: toward the shoulder's vertical axis (+x for a hoop on that axis).
     backboard_gap, backboard_width, backboard_height, rim_above_board_bottom: board placement and size, m.
@@ -210,7 +263,7 @@ class Hoop:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        set_(self, "center", as_vector(self.center, "center"))
+        set_(self, "center", as_position(self.center, "center"))
         set_(self, "rim_radius", _positive(self.rim_radius, "rim_radius", "rim radius in metres"))
         set_(self, "tube_radius", _positive(self.tube_radius, "tube_radius", "rim rod radius in metres"))
         if self.rim_radius <= BALL_RADIUS:
@@ -228,8 +281,9 @@ class Hoop:
         for name in ("backboard_width", "backboard_height"):
             set_(self, name, _positive(getattr(self, name), name, "size in metres"))
         for name in ("backboard_gap", "rim_above_board_bottom"):
-            set_(self, name, as_scalar(getattr(self, name), name, "distance in metres", nonnegative=True))
-        set_(self, "floor_z", as_scalar(self.floor_z, "floor_z", "floor height in metres"))
+            set_(self, name, as_scalar(getattr(self, name), name, "distance in metres", low=0.0, high=MAX_HOOP_SIZE))
+        set_(self, "floor_z", as_scalar(self.floor_z, "floor_z", "floor height in metres", low=-MAX_COORDINATE,
+                                        high=MAX_COORDINATE))
         for name in ("rim_restitution", "backboard_restitution"):
             value = as_scalar(getattr(self, name), name, "restitution coefficient in [0, 1]", nonnegative=True)
             if value > 1.0:
@@ -270,9 +324,16 @@ class Hoop:
         return self.rim_radius if rule == "regulation" else REPORT_MAKE_RADIUS
 
     def rim_points(self, n: int = 64, radius=None) -> np.ndarray:
-        """``(n + 1, 3)`` points around the rim (closed: last = first); ``radius`` default ``ring_radius``."""
-        angle = np.linspace(0.0, 2 * np.pi, int(n) + 1)
-        radius = self.ring_radius if radius is None else radius
+        """``(n + 1, 3)`` points around the rim (closed: last = first), ``n`` in [1, 100000].
+
+        ``radius`` (m, in [0, 100]) defaults to ``ring_radius``.
+        """
+        n = as_count(n, "n", "points around the rim", 1, MAX_RIM_POINTS)
+        angle = np.linspace(0.0, 2 * np.pi, n + 1)
+        if radius is None:
+            radius = self.ring_radius
+        else:
+            radius = as_scalar(radius, "radius", "radius in metres", low=0.0, high=MAX_HOOP_SIZE)
         return self.center + radius * np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], axis=1)
 
     def backboard_corners(self) -> np.ndarray:
@@ -285,20 +346,20 @@ class Hoop:
         return np.array([self.backboard_center + a * half_w * right + b * half_h * up for a, b in signs])
 
     def rim_distance(self, points):
-        """Distance (m) and unit normal from the rim rod's centre line to ``points`` (..., 3)."""
-        return rim_distance(points, self.center, self.ring_radius)
+        """Distance (m) and unit normal from the rim rod's centre line to ``points`` (..., 3) m."""
+        return _rim_distance(as_points(points, "points"), self.center, self.ring_radius)
 
     def board_distance(self, points):
-        """Distance (m) and unit normal from the backboard plate to ``points`` (..., 3)."""
-        return board_distance(points, self.backboard_center, self.facing, self.backboard_width,
-                              self.backboard_height)
+        """Distance (m) and unit normal from the backboard plate to ``points`` (..., 3) m."""
+        return _board_distance(as_points(points, "points"), self.backboard_center, self.facing,
+                               self.backboard_width, self.backboard_height)
 
 
 def as_hoop(hoop, name: str = "hoop") -> Hoop:
     """A Hoop as given, or ``Hoop(center)`` for a ``(3,)`` centre."""
     if isinstance(hoop, Hoop):
         return hoop
-    return Hoop(as_vector(hoop, name, what="rim centre in metres (or a Hoop)"))
+    return Hoop(as_position(hoop, name, "rim centre in metres (or a Hoop)"))
 
 
 def through_ring(dx, dy, make_radius):
@@ -326,7 +387,7 @@ def shot_hoops(hoops, release, name: str = "hoops") -> list:
         return [hoops]
     if isinstance(hoops, (list, tuple)) and hoops and all(isinstance(h, Hoop) for h in hoops):
         return list(hoops)
-    centers, _ = as_batch(hoops, name, what="rim centre in metres (or a Hoop)")
+    centers, _ = as_positions(hoops, name, what="rim centre in metres (or a Hoop)")
     return hoops_facing(centers, release)
 
 
@@ -361,10 +422,10 @@ def hoops_facing(centers, point) -> list:
     >>> [h.facing.tolist() for h in hoops_facing([[4.5, 0.0, 1.55], [0.4, 0.0, 1.2]], [0.8, 0.0, 1.2])]
     [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
     """
-    centers, _ = as_batch(centers, "centers", what="hoop centre in metres")
+    centers, _ = as_positions(centers, "centers", what="hoop centre in metres")
     if len(centers) == 0:
         return []
-    facing = facing_toward(centers, as_vector(point, "point"))
+    facing = facing_toward(centers, as_position(point, "point"))
     boards = backboard_center(centers, facing)
     first = Hoop(centers[0], facing=facing[0])
     hoops = [first]
@@ -392,7 +453,7 @@ def hoop_arrays(hoops, n: int) -> dict:
                 "backboard_height", "floor_z", "rim_restitution", "backboard_restitution", "rule")
         arrays = {k: np.array([getattr(h, k) for h in hoops]) for k in keys}
         return {k: np.repeat(v, n, axis=0) if len(v) == 1 else v for k, v in arrays.items()}
-    centers, _ = as_batch(hoops, "hoops", what="hoop centre in metres, or Hoop objects")
+    centers, _ = as_positions(hoops, "hoops", what="hoop centre in metres, or Hoop objects")
     if len(centers) not in (1, n):
         raise ValueError(f"hoops must hold one centre or {n} of them, got {len(centers)}")
     centers = np.repeat(centers, n, axis=0) if len(centers) == 1 else centers

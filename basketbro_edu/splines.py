@@ -17,6 +17,9 @@ any batch of shots in front) broadcast together.
 
 ``task_space_path`` is the alternative the report also tried: a cubic in Cartesian tip space followed by
 velocity-level inverse kinematics, for comparison plots.
+
+Inputs: durations ``T`` in [1e-6, 1e6] s, boundary values and local times within 1e6 (rad, m, s and their
+rates), real and finite. Every coefficient and every value is then finite.
 """
 
 from __future__ import annotations
@@ -25,7 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import _as_float_array, _require_finite, as_scalar, as_vector
+from ._checks import (MAX_COORDINATE, RATE_RANGE, TIME_RANGE, _require_within, as_arm, as_position,
+                      as_real_array, as_scalar, as_vector, check_samples)
+
+#: Segment durations, s, the formulas accept: 1 / T^5 stays far from overflow.
+SEGMENT_DURATION_RANGE = (1e-6, 1e6)
 
 
 def boundary_matrix(T, order=3):
@@ -45,7 +52,7 @@ def boundary_matrix(T, order=3):
     >>> boundary_matrix(1.0)[2]  # c2 = 3 (qf - q0) - 2 qdot0 - qdotf for T = 1
     array([-3., -2.,  0.,  3., -1.,  0.])
     """
-    T = np.asarray(T, dtype=float)
+    T = _durations(T)
     M = np.zeros(T.shape + (6, 6))
     M[..., 0, 0] = 1.0
     M[..., 1, 1] = 1.0
@@ -63,8 +70,8 @@ def boundary_matrix(T, order=3):
 
 
 def monomials(tau):
-    """Rows (tau^k, d/dtau tau^k, d^2/dtau^2 tau^k) for k = 0..5: shape tau.shape + (3, 6)."""
-    tau = np.asarray(tau, dtype=float)
+    """Rows (tau^k, d/dtau tau^k, d^2/dtau^2 tau^k) for k = 0..5: shape tau.shape + (3, 6); |tau| <= 1e6 s."""
+    tau = _local_times(tau, "tau")
     k = np.arange(6)
     t = tau[..., None]
     V = np.zeros(tau.shape + (3, 6))
@@ -74,9 +81,25 @@ def monomials(tau):
     return V
 
 
+def _durations(T, name="T"):
+    """Segment durations (s), a number or an array, each in SEGMENT_DURATION_RANGE."""
+    T = as_real_array(T, name, "segment durations in seconds")
+    low, high = SEGMENT_DURATION_RANGE
+    if np.any(T < low) or np.any(T > high):
+        raise ValueError(f"{name} must hold segment durations in seconds in [{low:g}, {high:g}], got "
+                         f"{float(T.flat[np.argmax((T < low) | (T > high))]):.6g}")
+    return T
+
+
+def _local_times(t, name):
+    t = as_real_array(t, name, "times in seconds")
+    _require_within(t, name, "an array of times in seconds", TIME_RANGE[1])
+    return t
+
+
 def _as_state(value, name):
-    array = _as_float_array(value, name, "a finite array of joint values (..., J)")
-    _require_finite(array, name, "an array of joint values (..., J)", value)
+    array = as_real_array(value, name, "joint values (..., J)")
+    _require_within(array, name, "an array of joint values (..., J)", MAX_COORDINATE)
     return array
 
 
@@ -86,7 +109,8 @@ class Segment:
 
     Evaluate with ``position(t)``, ``velocity(t)``, ``acceleration(t)`` or ``evaluate(t)`` (all three), where
     ``t`` is the local time in s (0 at the start), a scalar or an array of M times: the result has shape
-    (..., J) for a scalar, (M, ..., J) for an array. The polynomial is meant for t in [0, duration].
+    (..., J) for a scalar, (M, ..., J) for an array. The polynomial is meant for t in [0, duration]; any
+    ``|t| <= 1e6`` s is accepted (the value stays finite).
     """
 
     coefficients: np.ndarray
@@ -95,7 +119,7 @@ class Segment:
 
     def evaluate(self, t):
         """(q, qdot, qddot) at local times t (s)."""
-        t = _as_state(t, "t")
+        t = _local_times(t, "t")
         V = monomials(t)  # t.shape + (3, 6)
         c = self.coefficients
         out = np.tensordot(V, c, axes=([-1], [0]))  # t.shape + (3,) + batch + (J,)
@@ -116,7 +140,7 @@ class Segment:
 
 
 def _segment(order, T, q0, qdot0, qddot0, qf, qdotf, qddotf):
-    T = as_scalar(T, "T", "segment duration in seconds", positive=True)
+    T = as_scalar(T, "T", "segment duration in seconds", low=SEGMENT_DURATION_RANGE[0], high=SEGMENT_DURATION_RANGE[1])
     names = ("q0", "qdot0", "qddot0", "qf", "qdotf", "qddotf")
     values = [_as_state(v, n) for v, n in zip((q0, qdot0, qddot0, qf, qdotf, qddotf), names)]
     try:
@@ -163,7 +187,8 @@ def task_space_path(arm, q_start, p_goal, v_goal, T, *, rate=100.0):
 
     No joint limit is applied: this is the comparison the report made (task-space paths look unnatural for a
     throw and can demand large joint speeds). Returns ``(t, q, qdot, p_ref)`` with shapes (K,), (K, 4),
-    (K, 4), (K, 3), K = round(T rate) + 1.
+    (K, 4), (K, 3), K = round(T rate) + 1. Ranges: ``T`` in [1e-6, 1e6] s, ``rate`` in [1, 10000] Hz and
+    ``T rate`` at most 100,000 samples; positions and joint values within 1e6 (m, rad).
 
     >>> from basketbro_edu.arm import Arm
     >>> arm = Arm()
@@ -171,11 +196,13 @@ def task_space_path(arm, q_start, p_goal, v_goal, T, *, rate=100.0):
     >>> bool(np.linalg.norm(arm.fk(q[-1]) - [1.5, 0.0, 0.5]) < 1e-4)
     True
     """
-    q = as_vector(q_start, "q_start", 4, "joint vector (rad, rad, m, rad)").copy()
-    p_goal = as_vector(p_goal, "p_goal")
-    v_goal = as_vector(v_goal, "v_goal", 3, "tip velocity in m/s")
-    T = as_scalar(T, "T", "duration in seconds", positive=True)
-    rate = as_scalar(rate, "rate", "rate in Hz", positive=True)
+    arm = as_arm(arm)
+    q = as_vector(q_start, "q_start", 4, "joint vector (rad, rad, m, rad)", bound=MAX_COORDINATE)
+    p_goal = as_position(p_goal, "p_goal")
+    v_goal = as_vector(v_goal, "v_goal", 3, "tip velocity in m/s", bound=MAX_COORDINATE)
+    T = as_scalar(T, "T", "duration in seconds", low=SEGMENT_DURATION_RANGE[0], high=SEGMENT_DURATION_RANGE[1])
+    rate = as_scalar(rate, "rate", "rate in Hz", low=RATE_RANGE[0], high=RATE_RANGE[1])
+    check_samples(T, rate, "T and rate")
     steps = max(1, int(round(T * rate)))
     dt = T / steps
     t = np.arange(steps + 1) * dt
