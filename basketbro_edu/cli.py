@@ -4,7 +4,9 @@
     basketbro shoot [--release X Y Z] [--hoop X Y Z] [--lock-prismatic] [--strategy S] [--out DIR]
     basketbro figures [--out DIR]
 
-Bad arguments print a one-line message and exit with code 2; nothing prints a traceback for them.
+Bad arguments print a one-line message and exit with code 2; nothing prints a traceback for them. Coordinates
+are finite numbers in metres within 1e6 m of the shoulder (``_checks.MAX_COORDINATE``); negative ones may be
+written in any float spelling (``-1e-3``, ``-inf`` is refused as infinite, not taken for an option).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import court
+from ._checks import MAX_COORDINATE
 from .strategies import STRATEGIES
 
 
@@ -26,8 +29,13 @@ class _UsageError(Exception):
     """A user's argument was wrong: print the message, exit 2."""
 
 
+def _fmt_number(value, spec="+.3f"):
+    """``value`` in fixed notation, or in scientific notation from 1e6 on (no 300-digit numbers)."""
+    return f"{value:{spec}}" if abs(value) < 1e6 else f"{value:{spec[0] if spec[0] == '+' else ''}.3e}"
+
+
 def _fmt_vector(values, unit="m"):
-    return "(" + ", ".join(f"{v:+.3f}" for v in values) + f") {unit}"
+    return "(" + ", ".join(_fmt_number(v) for v in values) + f") {unit}"
 
 
 def _fmt_q(q):
@@ -47,12 +55,12 @@ def _ik(args) -> int:
     # Newton seeded by the closed-form solution nearest home (arm.ik(p, start="q0") is the report's plain start).
     result = arm.ik(p, method=args.method)
     mode = "locked (d = 0, reach 2 m)" if arm.lock_prismatic else "free (reach 5 m)"
-    print(f"target p = {_fmt_vector(p)}, |p| = {np.linalg.norm(p):.3f} m, arm {mode}")
+    print(f"target p = {_fmt_vector(p)}, |p| = {_fmt_number(float(np.linalg.norm(p)), '.3f')} m, arm {mode}")
     print(f"{args.method} from the closed-form seed: {result.reason} after {result.iterations} iterations, error {result.error:.2e} m")
     if result.reason == "unreachable":
         limit = 2.0 if arm.lock_prismatic else 5.0
         print(f"The target is outside the workspace (|p| > {limit:g} m): the nearest pose still misses it by "
-              f"{result.error:.3f} m. Move it closer to the shoulder.")
+              f"{_fmt_number(result.error, '.3f')} m. Move it closer to the shoulder.")
         return 1
     print(f"q = {_fmt_q(result.q)}")
     family = arm.ik_solutions(p)
@@ -119,13 +127,30 @@ def _output_folder(text) -> Path:
 
 
 def _vector3(text_values, name):
+    text = " ".join(v.strip() for v in text_values)
     try:
         values = [float(v) for v in text_values]
     except ValueError:
-        raise _UsageError(f"{name} must be three numbers in metres, got {' '.join(text_values)}") from None
+        raise _UsageError(f"{name} must be three numbers in metres, got {text}") from None
     if not all(math.isfinite(v) for v in values):
-        raise _UsageError(f"{name} must be three finite numbers in metres, got {' '.join(text_values)}")
+        raise _UsageError(f"{name} must be three finite numbers in metres, got {text}")
+    if any(abs(v) > MAX_COORDINATE for v in values):
+        raise _UsageError(f"{name} must be three numbers in metres within +-{MAX_COORDINATE:g}, got {text}")
     return values
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _negative_numbers_as_values(argv):
+    """argparse reads ``-inf`` or ``-1e-3`` as an unknown option (it knows only ``-1`` and ``-1.5`` as
+    numbers); a leading space, which ``float`` ignores, keeps any negative number a value."""
+    return [f" {a}" if a.startswith("-") and _is_number(a) else a for a in argv]
 
 
 def _defaults(point):
@@ -164,7 +189,8 @@ def main(argv=None) -> int:
     parser = build_parser()
     if hasattr(signal, "SIGPIPE"):  # `basketbro ik ... | head` ends quietly, as command-line tools do
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
-    args = parser.parse_args(argv)  # argparse itself exits 2 with a message on malformed arguments
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(_negative_numbers_as_values(argv))  # argparse exits 2 itself on malformed arguments
     try:
         if args.command == "ik":
             args.point = _vector3([args.X, args.Y, args.Z], "the target X Y Z")

@@ -17,6 +17,7 @@ software version stamp), so running it twice gives identical bytes and a diff sh
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 import numpy as np
@@ -72,6 +73,8 @@ def generate(out_dir=None) -> list:
     """
     import matplotlib.pyplot as plt
 
+    if out_dir is not None and not isinstance(out_dir, (str, os.PathLike)):
+        raise ValueError(f"out_dir must be a folder path (a str or a Path) or None, got {out_dir!r}")
     out = default_output_dir() if out_dir is None else Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []

@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 import sympy as sp
 
-from ._checks import JOINT_VECTOR, as_batch
+from ._checks import JOINT_VECTOR, as_batch, as_flag, as_positions, shown
 
 
 # -- the arm ---------------------------------------------------------------------------------------------
@@ -149,6 +149,12 @@ def jacobian_expr():
 
 
 @cache
+def _reach_expr(lock_prismatic):
+    pan, _, d, _ = symbols()
+    r = sp.trigsimp((_rz(-pan)[:3, :3] * fk_expr())[0])
+    return r.subs(d, 0) if lock_prismatic else r
+
+
 def reach_expr(lock_prismatic=False):
     """The horizontal reach r(q) (m): the tip's coordinate along the arm's plane, (Rz(-pan) p)[0].
 
@@ -157,9 +163,7 @@ def reach_expr(lock_prismatic=False):
     >>> reach_expr(lock_prismatic=True)
     cos(theta_tilt) + cos(theta_elbow + theta_tilt)
     """
-    pan, _, d, _ = symbols()
-    r = sp.trigsimp((_rz(-pan)[:3, :3] * fk_expr())[0])
-    return r.subs(d, 0) if lock_prismatic else r
+    return _reach_expr(as_flag(lock_prismatic, "lock_prismatic"))
 
 
 @cache
@@ -199,15 +203,19 @@ def _free_arm_factors():
 
 
 @cache
+def _manipulability_squared_expr(lock_prismatic):
+    if lock_prismatic:
+        return locked_jacobian_det_expr() ** 2
+    r, rest = _free_arm_factors()
+    return r**2 * rest
+
+
 def manipulability_squared_expr(lock_prismatic=False):
     """det(J J^T) over the active joints: equation (2) (free arm) or det(J_active)^2 (locked arm).
 
     The square of ``Arm.manipulability``; factored, so each factor can be read off.
     """
-    if lock_prismatic:
-        return locked_jacobian_det_expr() ** 2
-    r, rest = _free_arm_factors()
-    return r**2 * rest
+    return _manipulability_squared_expr(as_flag(lock_prismatic, "lock_prismatic"))
 
 
 _TIP_ON_AXIS = (
@@ -241,7 +249,7 @@ def singular_sets(lock_prismatic=False):
     >>> [factor.name for factor in singular_sets(lock_prismatic=True)]
     ['tip on the pan axis', 'elbow straight or folded']
     """
-    return list(_singular_factors(bool(lock_prismatic)))
+    return list(_singular_factors(as_flag(lock_prismatic, "lock_prismatic")))
 
 
 @cache
@@ -278,14 +286,15 @@ def _numeric(exprs):
     return evaluate
 
 
-@cache
-def joint_function(expr):
-    """A sympy expression in the joint symbols, lambdified: q (4,) -> float, (N, 4) -> (N,).
+def _as_expr(expr):
+    """A sympy expression, as the lambdifying functions need."""
+    if not isinstance(expr, sp.Basic):
+        raise ValueError(f"expr must be a sympy expression (from this module's *_expr functions), got {shown(expr)}")
+    return expr
 
-    >>> manipulability_squared = joint_function(manipulability_squared_expr())
-    >>> round(manipulability_squared([0.0, 0.0, 0.0, np.pi / 2]), 12)   # Arm().manipulability squared
-    2.0
-    """
+
+@cache
+def _joint_function(expr):
     f = _numeric((expr,))
 
     def evaluate(q):
@@ -294,6 +303,16 @@ def joint_function(expr):
         return float(value[0]) if single else value
 
     return evaluate
+
+
+def joint_function(expr):
+    """A sympy expression in the joint symbols, lambdified: q (4,) -> float, (N, 4) -> (N,).
+
+    >>> manipulability_squared = joint_function(manipulability_squared_expr())
+    >>> round(manipulability_squared([0.0, 0.0, 0.0, np.pi / 2]), 12)   # Arm().manipulability squared
+    2.0
+    """
+    return _joint_function(_as_expr(expr))
 
 
 @cache
@@ -472,6 +491,13 @@ def launch_angle_expr():
 
 
 @cache
+def _arrival_dot_launch_expr(at_min_speed):
+    s = ballistic_symbols()
+    v0, v = _velocities()
+    dot = _in_terms_of_L(v0.dot(v))
+    return sp.simplify(dot.subs(s.t, min_speed_flight_time_expr())) if at_min_speed else dot
+
+
 def arrival_dot_launch_expr(at_min_speed=True):
     """v0 . v(t), the dot product of launch and arrival velocities (m^2/s^2); 0 at t*, equation (5).
 
@@ -483,10 +509,7 @@ def arrival_dot_launch_expr(at_min_speed=True):
     >>> arrival_dot_launch_expr()
     0
     """
-    s = ballistic_symbols()
-    v0, v = _velocities()
-    dot = _in_terms_of_L(v0.dot(v))
-    return sp.simplify(dot.subs(s.t, min_speed_flight_time_expr())) if at_min_speed else dot
+    return _arrival_dot_launch_expr(as_flag(at_min_speed, "at_min_speed"))
 
 
 @cache
@@ -504,6 +527,10 @@ def entry_angle_expr():
 
 
 @cache
+def _ballistic_function(expr):
+    return sp.lambdify(ballistic_symbols(), expr, "numpy")
+
+
 def ballistic_function(expr):
     """Lambdify a ballistic expression over ``(dx, dy, dz, D, L, g, t, alpha)`` (numpy, broadcasting).
 
@@ -511,7 +538,7 @@ def ballistic_function(expr):
     >>> round(float(f(3, 0, 4, 3, 5, 9.81, 1, 0)), 6)
     1.009638
     """
-    return sp.lambdify(ballistic_symbols(), expr, "numpy")
+    return _ballistic_function(_as_expr(expr))
 
 
 # -- the report's closed form ----------------------------------------------------------------------------
@@ -560,8 +587,11 @@ def report_flight_time(release, hoop):
     >>> round(report_flight_time([0.8, 0.0, 1.2], [4.5, 0.0, 1.55]), 3)   # t* = sqrt(2 L / g) is 0.870 s
     2.433
     """
-    p_rel, single_rel = as_batch(release, "release")
-    p_hoop, single_hoop = as_batch(getattr(hoop, "center", hoop), "hoop")
+    p_rel, single_rel = as_positions(release, "release")
+    p_hoop, single_hoop = as_positions(getattr(hoop, "center", hoop), "hoop")
+    if len(p_rel) != len(p_hoop) and 1 not in (len(p_rel), len(p_hoop)):
+        raise ValueError(f"release and hoop must have the same number of rows (or one of them a single (3,) "
+                         f"position), got {len(p_rel)} and {len(p_hoop)}")
     rel, hp = np.broadcast_arrays(p_rel, p_hoop)
     t = np.asarray(_report_numeric()(*hp.T, *rel.T), dtype=float)
     return float(t[0]) if single_rel and single_hoop else t

@@ -4,6 +4,10 @@ Every function returns a matplotlib ``Figure`` and never calls ``show``; a noteb
 call displays it, a script saves it with ``fig.savefig``. The figures are closed in pyplot's registry as
 soon as they are built, so a notebook shows each exactly once and a long session does not pile them up.
 Plots read results; they never recompute physics.
+
+Arguments are checked (``basketbro_edu._checks``): ``arm`` and ``arms`` must be ``Arm`` objects, ``resolution``
+a whole number of grid points per axis in [2, 1001] (so a map evaluates at most a million points per slice),
+``max_reasons`` in [0, 100], ``title`` None or a string; anything else is a ValueError naming the argument.
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ import textwrap
 import numpy as np
 
 from .. import court
-from .._checks import as_choice, as_scalar
+from .._checks import MAX_COORDINATE, as_arm, as_choice, as_count, as_positions, as_scalar, shown
 from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
 from . import _shown, as_hoop, as_shot_result
 
@@ -23,6 +27,21 @@ PHASE_COLORS = ("#dbe9f6", "#fde9c9", "#e3f1dc")
 #: Colours of the make-map outcomes.
 OUTCOME_COLORS = {"made": "#2ca02c", "missed": "#d62728", "unreachable": "#7f7f7f"}
 _JOINT_LABELS = ("pan", "tilt", "d", "elbow")
+#: Grid points per axis a workspace or singularity map accepts.
+RESOLUTION_RANGE = (2, 1001)
+#: Most reasons a make map lists per outcome.
+MAX_REASONS = 100
+
+
+def _title(title):
+    """A figure title: None (the default title) or a string."""
+    if title is not None and not isinstance(title, str):
+        raise ValueError(f"title must be a string or None, got {shown(title)}")
+    return title
+
+
+def _resolution(resolution):
+    return as_count(resolution, "resolution", "grid points per axis", *RESOLUTION_RANGE)
 
 
 def _figure(**kwargs):
@@ -46,6 +65,7 @@ def plot_joints(result, *, title=None):
     Units: s, and rad, m, rad/s, m/s per joint. Anything but a ``ShotResult`` is a ValueError.
     """
     result = as_shot_result(result)
+    title = _title(title)
     t = np.asarray(result.t, dtype=float)
     q, qdot = np.asarray(result.q, dtype=float), np.asarray(result.qdot, dtype=float)
     saturated = np.asarray(result.saturated, dtype=bool)
@@ -124,6 +144,7 @@ def plot_flight(flight, hoop=None, *, title=None):
     outcome are marked where the events say they happened. Any other ``flight`` is a ValueError.
     """
     positions, events, own_hoop = _flight_samples(flight)
+    title = _title(title)
     hoop = own_hoop if hoop is None else hoop
     if hoop is None:
         raise ValueError("hoop must be given (a Hoop or a (3,) rim centre) when plotting a Flight")
@@ -200,8 +221,12 @@ def plot_workspace(arms=None, *, resolution=161, z_top=None):
         arms = (Arm(), Arm(lock_prismatic=True))
     elif isinstance(arms, Arm):
         arms = (arms,)
-    n = int(as_scalar(resolution, "resolution", "number of grid points per axis", positive=True))
-    z_top = court.DEFAULT_HOOP[2] if z_top is None else as_scalar(z_top, "z_top", "height in metres")
+    elif not isinstance(arms, (list, tuple)) or not arms:
+        raise ValueError(f"arms must be an Arm or a non-empty list of Arms, got {shown(arms)}")
+    arms = [as_arm(arm, f"arms[{k}]") for k, arm in enumerate(arms)]
+    n = _resolution(resolution)
+    z_top = court.DEFAULT_HOOP[2] if z_top is None else as_scalar(
+        z_top, "z_top", "height in metres", low=-MAX_COORDINATE, high=MAX_COORDINATE)
     reach = 5.4
     axis = np.linspace(-reach, reach, n)
     A, B = np.meshgrid(axis, axis)
@@ -250,14 +275,15 @@ def plot_singularity_map(arm=None, measure="manipulability", *, d=None, resoluti
     or "min_singular_value" (the smallest singular value of J); both are 0 exactly on a singular set.
     Overlaid: the set where the tip is on the pan axis (r = 0: pan moves nothing), and for the locked
     arm the stretched and folded elbow (theta_elbow = 0, +-pi: the 3 x 3 J loses rank). ``d`` (m)
-    defaults to 1 m for the free arm and 0 for the locked one.
+    defaults to 1 m for the free arm and 0 for the locked one (any d in [0, 1e6] m is drawn);
+    ``resolution`` is the grid size per axis, in [2, 1001].
     """
-    arm = Arm() if arm is None else arm
+    arm = Arm() if arm is None else as_arm(arm)
     measure = as_choice(measure, "measure", MEASURES)
     if d is None:
         d = 0.0 if arm.lock_prismatic else 1.0
-    d = as_scalar(d, "d", "extension in metres", nonnegative=True)
-    n = int(as_scalar(resolution, "resolution", "number of grid points per axis", positive=True))
+    d = as_scalar(d, "d", "extension in metres", low=0.0, high=MAX_COORDINATE)
+    n = _resolution(resolution)
     tilt = np.linspace(arm.q_min[1], arm.q_max[1], n)
     elbow = np.linspace(arm.q_min[3], arm.q_max[3], n)
     T, E = np.meshgrid(tilt, elbow)
@@ -319,14 +345,17 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
     import matplotlib
     import matplotlib.colors as mcolors
 
-    max_reasons = int(as_scalar(max_reasons, "max_reasons", "number of reasons shown per outcome", nonnegative=True))
+    max_reasons = as_count(max_reasons, "max_reasons", "reasons shown per outcome", 0, MAX_REASONS)
+    title = _title(title)
     expected = "a make map from basketbro_edu.make_map (hoops (N, 3) in m, outcome (N,), reason (N,))"
     if not all(hasattr(make_map, field) for field in ("hoops", "outcome", "reason")):
         raise ValueError(f"make_map must be {expected}, got {_shown(make_map)}")
     try:
-        hoops = np.asarray(make_map.hoops, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"make_map must be {expected}, got hoops {_shown(make_map.hoops)}") from None
+        hoops, single = as_positions(make_map.hoops, "make_map.hoops", "hoop centres in metres")
+    except ValueError as error:
+        raise ValueError(f"make_map must be {expected}, got hoops {_shown(make_map.hoops)} ({error})") from None
+    if single:
+        raise ValueError(f"make_map must be {expected}, got hoops of shape (3,)")
     outcome = np.atleast_1d(np.asarray(make_map.outcome).astype(str))
     reason = np.array([_reason_kind(text) for text in np.atleast_1d(np.asarray(make_map.reason).astype(str))],
                       dtype=str)
