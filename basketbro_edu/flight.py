@@ -393,6 +393,27 @@ def fly(position, velocity, hoop, *, t0=0.0, rate=DEFAULT_RATE, rule=None, integ
                   outcome=outcome, made=outcome == "made", t_made=t_made, rule=rule)
 
 
+def fall_through_net(position, tau, floor_z, *, g=G):
+    """A made ball after its ``stuck_time``: from rest at ``position`` (the rim's centre), free fall straight
+    down through the net, z = z0 - g tau^2 / 2, until it rests on the floor (centre ``BALL_RADIUS`` above
+    ``floor_z``). ``tau`` (K,) s since the fall began; returns positions (K, 3) m and velocities (K, 3) m/s.
+
+    >>> p, v = fall_through_net([4.5, 0.0, 1.55], [0.0, 0.5, 2.0], -1.5)
+    >>> p[:, 2].round(4).tolist(), v[1, 2].round(4)   # 2.0 s later it lies on the floor
+    ([1.55, 0.3238, -1.38], np.float64(-4.905))
+    """
+    position = as_position(position, "position")
+    tau = np.asarray(tau, dtype=np.float64)
+    level = float(floor_z) + BALL_RADIUS
+    landing = math.sqrt(2.0 * max(position[2] - level, 0.0) / g)
+    falling = tau < landing
+    positions = np.tile(position, (len(tau), 1))
+    positions[:, 2] = np.where(falling, position[2] - 0.5 * g * tau**2, level)
+    velocities = np.zeros((len(tau), 3))
+    velocities[:, 2] = np.where(falling, -g * tau, 0.0)
+    return positions, velocities
+
+
 def fly_outcomes(positions, velocities, hoops, *, t0=0.0, rule=None, t_max=T_MAX, g=G,
                  max_contacts=MAX_CONTACTS):
     """Outcomes of many flights at once: ``(made (N,) bool, t_made (N,) s, nan where missed)``.

@@ -18,13 +18,16 @@ import numpy as np
 from . import court
 from ._checks import as_arm, as_count, as_position
 from .arm import JOINT_NAMES
+from .flight import fall_through_net
 from .hoop import aim_problems, shot_hoops
 from .planner import PICKUP_SEGMENT, RELEASE_SEGMENT, one_hoop, predict, shot_options, shot_plan
 from .results import Event, MakeMap, ShotResult
 
 
-def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
-    """Ball position, velocity and state for K samples (the arm's samples, extended to the flight's end)."""
+def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K, floor_z):
+    """Ball position, velocity and state for K samples (the arm's samples, extended to the flight's end).
+
+    After a make's ``stuck_time`` the ball drops through the net to the floor ("done": the outcome is decided)."""
     i_pick = int(tracked.segment_ends[PICKUP_SEGMENT])
     i_rel = int(tracked.segment_ends[RELEASE_SEGMENT])
     position = np.tile(opts.pile, (K, 1))
@@ -39,6 +42,10 @@ def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K):
         position[i_rel + 1:] = flight.position[j]
         velocity[i_rel + 1:] = flight.velocity[j]
         state[i_rel + 1:] = np.where(np.arange(K - i_rel - 1) + 1 < len(flight.t), flight.state[j], "done")
+        after = i_rel + len(flight.t)  # the first sample past the flight's last
+        if flight.made and after < K:
+            tau = (np.arange(after, K) - after + 1) / opts.rate
+            position[after:], velocity[after:] = fall_through_net(flight.position[-1], tau, floor_z)
     return position, velocity, state
 
 
@@ -113,7 +120,7 @@ def simulate_shot(arm, release, hoop, **options):
     thrown = plan.expected_outcome != "unreachable"
     picked_up = thrown and bool(prediction.picked_up[0])
     ball_position, ball_velocity, ball_state = _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity,
-                                                             len(t))
+                                                             len(t), hoop_object.floor_z)
     events = []
     if picked_up:
         events.append(Event("pickup", float(t[i_pick]), opts.pile.copy()))
