@@ -102,7 +102,7 @@ def test_joint_plot_highlights_exactly_the_clamped_samples():
     result = synthetic_result(saturated_slice=slice(100, 130), saturated_joint=1)
     axes = np.array(plots.plot_joints(result).axes).reshape(4, 2)
     for j in range(4):
-        marked = [line for line in axes[j, 1].lines if line.get_linestyle() == "None"]
+        marked = [line for line in axes[j, 1].lines if line.get_linestyle() == "None" and len(line.get_xdata())]
         if j == 1:
             assert len(marked) == 1
             np.testing.assert_array_equal(marked[0].get_xdata(), result.t[100:130])

@@ -1,6 +1,7 @@
 """The meshcat scene: the scene graph reproduces fk, the animation replays the result, the backends behave."""
 
 import base64
+import json
 import os
 import re
 import signal
@@ -17,8 +18,9 @@ from hypothesis import strategies as st
 
 from basketbro_edu import court
 from basketbro_edu.arm import D_MAX, Arm
-from basketbro_edu.viz import save_animation, scene
+from basketbro_edu.viz import save_animation, scene, viewer
 from basketbro_edu.viz.scene import Scene, StaticWindow
+from basketbro_edu.viz.viewer import MeshcatView
 from test_plots import synthetic_result
 
 
@@ -140,8 +142,7 @@ def test_the_animation_replays_the_result_at_its_real_time_base():
     clips = {a["path"].replace("/meshcat/basketbro/", ""): a["clip"] for a in command["animations"]}
     assert clips["ball"]["fps"] == 25
     track = {t["name"]: t for t in clips["ball"]["tracks"]}[".position"]
-    frames = np.array([key["time"] for key in track["keys"]])
-    positions = np.array([key["value"] for key in track["keys"]])
+    frames, positions = scene.keyframe_values(track)
     np.testing.assert_array_equal(frames, np.arange(len(frames)))
     assert frames[-1] / 25 == pytest.approx(result.t[-1] - result.t[0], abs=1 / 25)
     # Each frame shows the latest sample at or before t0 + k / fps.
@@ -150,8 +151,8 @@ def test_the_animation_replays_the_result_at_its_real_time_base():
     # While held, the ball is at the tip: rebuild the tip from the arm's animated joint tracks.
     held = result.ball_state[index] == "held"
     assert held.any() and (result.ball_state[index] == "free").any()
-    pan = {t["name"]: t for t in clips["arm/pan"]["tracks"]}[".quaternion"]
-    angles = np.array([2 * np.arctan2(k["value"][2], k["value"][3]) for k in pan["keys"]])  # about z: (0, 0, s, c)
+    _, pan = scene.keyframe_values({t["name"]: t for t in clips["arm/pan"]["tracks"]}[".quaternion"])
+    angles = 2 * np.arctan2(pan[:, 2], pan[:, 3])  # about z: (0, 0, s, c)
     np.testing.assert_allclose(np.unwrap(angles)[held], np.unwrap(result.q[index, 0])[held], atol=1e-9)
     np.testing.assert_allclose(positions[held], Arm().fk(result.q[index[held]]), atol=1e-12)
 
@@ -231,23 +232,86 @@ def test_the_backend_choice_outside_the_tests(monkeypatch):
     assert scene.choose_backend() == "live"
 
 
-def test_the_static_scene_displays_by_reference_to_a_written_file(tmp_path, monkeypatch):
+def test_the_static_scene_shows_in_the_notebook_without_a_page_or_a_port(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv("JPY_SESSION_NAME", str(tmp_path / "03_redundancy.ipynb"))
-    first, second = Scene(backend="static"), Scene(backend="static")
+    first = Scene(backend="static")
     shown = first.show(height=300)
-    pages = sorted((tmp_path / "_output").iterdir())
-    assert len(pages) == 1 and pages[0].name.startswith("03_redundancy_scene")
-    assert pages[0].stat().st_size > 500_000
-    assert f'src="_output/{pages[0].name}"' in shown._repr_html_()
-    assert len(shown._repr_html_()) < 1000  # the notebook keeps a reference, not the page
-    # A stored output opened before the cell runs has no page behind it: the output says so.
-    assert f'href="_output/{pages[0].name}"' in shown._repr_html_() and "run the cell" in shown._repr_html_()
-    second.show()
-    first.show()  # each scene keeps its own page
-    assert len(list((tmp_path / "_output").iterdir())) == 2
+    assert isinstance(shown, MeshcatView) and shown.height == 300 and first.show() is shown  # one view per scene
+    data = shown._repr_mimebundle_()[0]
+    assert "application/vnd.jupyter.widget-view+json" in data and " at 0x" not in data["text/plain"]
+    assert list(tmp_path.iterdir()) == []  # nothing written, nothing to serve
+    # The widget's state (what a saved notebook stores) holds neither the viewer bundle nor the scene.
+    state = json.dumps({k: v for k, v in shown.get_state().items() if isinstance(v, (str, int, float, list, dict))})
+    assert len(state) < 20_000 and "MeshCat" in shown._esm and len(viewer.viewer_bundle()) > 500_000
+    page = first.show(path=tmp_path / "page.html")
+    assert page is shown and (tmp_path / "page.html").stat().st_size > 500_000  # the standalone page on request
     inline = Scene(backend="static").show(inline=True)
     assert "srcdoc=" in inline.data and len(inline.data) > 500_000
+
+
+def test_a_view_gets_the_bundle_once_asked_then_the_scene_then_each_command(monkeypatch):
+    vis_scene = Scene(backend="static")
+    view = vis_scene.view()
+    sent = []
+    monkeypatch.setattr(view, "send", lambda content, buffers=None: sent.append((content, list(buffers or []))))
+    vis_scene.set_configuration([0.1, 0.2, 0.3, 0.4])
+    assert sent == []  # nobody is looking yet: nothing travels
+    view._on_message(view, {"type": "hello", "view": "a", "bundle": True}, [])
+    view._on_message(view, {"type": "hello", "view": "b", "bundle": False}, [])  # a second view of the same scene
+    assert [(c["type"], c.get("view")) for c, _ in sent] == [("bundle", None), ("scene", "a"), ("scene", "b")]
+    assert sent[0][1] == [viewer.viewer_bundle()]
+    replayed = [umsgpack.unpackb(b) for b in sent[1][1]]
+    elbow = [c for c in replayed if c["type"] == "set_transform" and c["path"].endswith("tilt/elbow")]
+    np.testing.assert_allclose(_matrix(elbow[-1]), scene.joint_transforms([0.1, 0.2, 0.3, 0.4])["pan/tilt/elbow"])
+    sent.clear()
+    vis_scene.set_ball([1.0, 2.0, 0.5])
+    assert [c["type"] for c, _ in sent] == ["commands"]
+    assert _matrix(umsgpack.unpackb(sent[0][1][0]))[:3, 3].tolist() == [1.0, 2.0, 0.5]
+
+
+rotations = st.tuples(st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi))
+
+
+@given(angles=rotations)
+def test_the_animation_quaternions_are_meshcats(angles):
+    from meshcat import transformations
+
+    a, b, c = angles
+    T = scene.rot_z(a) @ scene.rot_y(b) @ scene.rot_z(c)
+    w, x, y, z = transformations.quaternion_from_matrix(T)
+    ours = scene.quaternions(T[None])[0]
+    assert np.allclose(ours, [x, y, z, w], atol=1e-12) or np.allclose(ours, [-x, -y, -z, -w], atol=1e-12)
+
+
+@given(q=joint_vectors)
+def test_the_joint_transforms_of_a_path_are_those_of_its_rows(q):
+    path = np.stack([q, q[::-1].copy(), np.zeros(4)])
+    batch = scene.joint_transforms(path)
+    for k in range(3):
+        for name, T in scene.joint_transforms(path[k]).items():
+            np.testing.assert_array_equal(batch[name][k], T)
+
+
+def test_a_made_ball_drops_through_the_net_to_the_floor_under_the_hoop():
+    from basketbro_edu.shot import simulate_shot
+
+    result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert result.outcome == "made"
+    made = next(e.t for e in result.events if e.kind == "made")
+    stuck = result.ball_state == "stuck"
+    np.testing.assert_allclose(result.ball_position[stuck], np.tile(court.DEFAULT_HOOP, (stuck.sum(), 1)), atol=1e-9)
+    after = result.t > result.t[stuck].max()
+    z = result.ball_position[after, 2]
+    assert np.all(np.diff(z) <= 1e-12) and z[0] == pytest.approx(court.DEFAULT_HOOP[2])  # from the rim it falls, never rises
+    np.testing.assert_allclose(result.ball_position[after, :2], np.tile(court.DEFAULT_HOOP[:2], (after.sum(), 1)),
+                               atol=1e-9)  # straight down through the net
+    assert z[-1] == pytest.approx(court.FLOOR_Z + court.BALL_RADIUS)  # at rest on the floor under the hoop
+    assert set(result.ball_state[after]) == {"done"} and result.t[after][0] > made
+    # The animation plays that fall: its last ball key lies on the floor under the hoop.
+    command = Scene(backend="static").animate(result).window.commands[-1]
+    ball = next(a["clip"] for a in command["animations"] if a["path"].endswith("basketbro/ball"))
+    _, positions = scene.keyframe_values(ball["tracks"][0])
+    np.testing.assert_allclose(positions[-1], [*court.DEFAULT_HOOP[:2], court.FLOOR_Z + court.BALL_RADIUS], atol=1e-9)
 
 
 def _alive(pid):
@@ -265,6 +329,7 @@ def test_the_live_server_listens_on_localhost_and_close_ends_it():
         assert proc.poll() is None
         assert live.vis.url().startswith("http://127.0.0.1:")
         live.set_configuration([0.1, 0.2, 0.3, 0.4])  # commands reach the server and are acknowledged
+        assert f'src="{live.vis.url()}"' in live.view().value  # the live view is a frame on the server's page
     finally:
         live.close()
     assert proc.poll() is not None

@@ -38,7 +38,7 @@ def __getattr__(name):
         value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value
         return value
-    if name in ("plots", "scene", "widgets", "windows"):
+    if name in ("plots", "scene", "viewer", "widgets", "windows"):
         return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'basketbro_edu.viz' has no attribute {name!r}")
 

@@ -12,6 +12,7 @@ a whole number of grid points per axis in [2, 1001] (so a map evaluates at most 
 
 from __future__ import annotations
 
+import io
 import textwrap
 
 import numpy as np
@@ -62,38 +63,54 @@ def plot_joints(result, *, title=None):
     ``+-qdot_max`` (dashed), the three phases shaded (``phase_times``), the release instant
     (``t_release``, vertical line) and the samples where the tracker clamped a joint (``saturated``,
     red dots) - the report's section 6 figures, with the limits and the clamping made visible.
-    Units: s, and rad, m, rad/s, m/s per joint. Anything but a ``ShotResult`` is a ValueError.
+    Units: s, and rad, m, rad/s, m/s per joint. ``title=""`` leaves the title out (default: the outcome
+    and the diagnosis). Anything but a ``ShotResult`` is a ValueError.
     """
     result = as_shot_result(result)
     title = _title(title)
-    t = np.asarray(result.t, dtype=float)
-    q, qdot = np.asarray(result.q, dtype=float), np.asarray(result.qdot, dtype=float)
-    saturated = np.asarray(result.saturated, dtype=bool)
     fig = _figure(figsize=(10, 8), layout="constrained")
-    axes = fig.subplots(4, 2, sharex=True, squeeze=False)
-    phases = np.asarray(result.phase_times, dtype=float)
+    _draw_joints(fig, result)
+    if title != "":
+        plan = getattr(result, "plan", None)
+        strategy = f", strategy {plan.strategy!r}" if plan is not None else ""
+        fig.suptitle(title or f"Shot {result.outcome}{strategy}: {result.diagnosis}", fontsize=10, wrap=True)
+    return fig
+
+
+def _joint_series(result):
+    """Per panel (joint j, positions then velocities): (values (K,), low limit, high limit, label)."""
+    q, qdot = np.asarray(result.q, dtype=float), np.asarray(result.qdot, dtype=float)
     for j in range(4):
         unit = JOINT_UNITS[j]
-        for column, (values, low, high, what) in enumerate(
-            (
-                (q[:, j], result.q_min[j], result.q_max[j], f"{_JOINT_LABELS[j]} [{unit}]"),
-                (qdot[:, j], -result.qdot_max[j], result.qdot_max[j], f"{_JOINT_LABELS[j]} rate [{unit}/s]"),
-            )
-        ):
-            ax = axes[j, column]
-            for k in range(len(phases) - 1):
-                ax.axvspan(phases[k], phases[k + 1], color=PHASE_COLORS[k % 3], lw=0,
-                           label=PHASE_NAMES[k % 3] if j == 0 and column == 0 else None)
-            ax.plot(t, values, color="C0", lw=1.6, label="actual" if j == 0 else None)
-            for limit in (low, high):
-                ax.axhline(limit, color="0.3", ls="--", lw=0.9, label="limit" if j == 0 and limit == low else None)
-            ax.axvline(result.t_release, color="C2", lw=1.2, label="release" if j == 0 else None)
-            hit = saturated[:, j]
-            if hit.any():
-                ax.plot(t[hit], values[hit], ".", color="C3", ms=3.5, label="clamped" if j == 0 else None)
-            ax.set_ylabel(what)
-            if low == high:  # a locked joint: show a little room around the fixed value
-                ax.set_ylim(low - 0.1, high + 0.1)
+        yield q[:, j], result.q_min[j], result.q_max[j], f"{_JOINT_LABELS[j]} [{unit}]"
+        yield qdot[:, j], -result.qdot_max[j], result.qdot_max[j], f"{_JOINT_LABELS[j]} rate [{unit}/s]"
+
+
+def _draw_joints(fig, result):
+    """Draw the 4 x 2 joint panels of ``result`` on ``fig``; return the artists that change from shot to shot
+    (per panel: the curve, the clamped samples, the release line)."""
+    t = np.asarray(result.t, dtype=float)
+    saturated = np.asarray(result.saturated, dtype=bool)
+    axes = fig.subplots(4, 2, sharex=True, squeeze=False)
+    phases = np.asarray(result.phase_times, dtype=float)
+    moving = []
+    for panel, (values, low, high, what) in enumerate(_joint_series(result)):
+        j, column = divmod(panel, 2)
+        ax = axes[j, column]
+        for k in range(len(phases) - 1):
+            ax.axvspan(phases[k], phases[k + 1], color=PHASE_COLORS[k % 3], lw=0,
+                       label=PHASE_NAMES[k % 3] if j == 0 and column == 0 else None)
+        curve, = ax.plot(t, values, color="C0", lw=1.6, label="actual" if j == 0 else None)
+        for limit in (low, high):
+            ax.axhline(limit, color="0.3", ls="--", lw=0.9, label="limit" if j == 0 and limit == low else None)
+        release = ax.axvline(result.t_release, color="C2", lw=1.2, label="release" if j == 0 else None)
+        hit = saturated[:, j]
+        clamped, = ax.plot(t[hit], values[hit], ".", color="C3", ms=3.5,
+                           label="clamped" if j == 0 and saturated.any() else None)
+        ax.set_ylabel(what)
+        if low == high:  # a locked joint: show a little room around the fixed value
+            ax.set_ylim(low - 0.1, high + 0.1)
+        moving.append((curve, clamped, release))
     axes[0, 0].set_title("joint positions")
     axes[0, 1].set_title("joint velocities")
     for ax in axes[-1]:
@@ -105,10 +122,71 @@ def plot_joints(result, *, title=None):
                 handles.append(h)
                 labels.append(l)
     fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), frameon=False)
-    plan = getattr(result, "plan", None)
-    strategy = f", strategy {plan.strategy!r}" if plan is not None else ""
-    fig.suptitle(title or f"Shot {result.outcome}{strategy}: {result.diagnosis}", fontsize=10, wrap=True)
-    return fig
+    return moving
+
+
+class JointPlot:
+    """The joint plot of ``plot_joints`` kept on one figure and redrawn per shot as fast as a slider needs.
+
+    ``png(result)`` returns the PNG of ``result``'s joint plot (no title: the shot lab prints the
+    diagnosis beside it). The axes, limits, phases and legend are drawn once and kept as a bitmap; a new
+    result of the same time base and limits only redraws its curves, clamped samples and release line
+    over that bitmap (matplotlib's blitting). A result with other limits, phases or a curve outside the
+    axes draws the figure afresh (with constrained layout, once). The curves are the result's own samples.
+    """
+
+    def __init__(self, *, dpi=80):
+        self.dpi = dpi
+        self.figure = None
+        self._key = None
+
+    def _frame_key(self, result):
+        t = np.asarray(result.t, dtype=float)
+        return (t[0], t[-1], len(t), tuple(np.round(result.phase_times, 9)), tuple(result.q_min), tuple(result.q_max),
+                tuple(result.qdot_max), bool(np.any(result.saturated)))  # the legend names "clamped" only if any
+
+    def _fits(self, result):
+        for (curve, _, _), (values, _, _, _) in zip(self._moving, _joint_series(result)):
+            low, high = curve.axes.get_ylim()
+            if not (np.all(values >= low) and np.all(values <= high)):
+                return False
+        return True
+
+    def _redraw(self, result):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        self.figure = _figure(figsize=(10, 8), dpi=self.dpi, layout="constrained")
+        FigureCanvasAgg(self.figure)
+        self._moving = _draw_joints(self.figure, result)
+        for artist in (a for group in self._moving for a in group):
+            artist.set_animated(True)  # left out of the background bitmap
+        self.figure.canvas.draw()
+        self.figure.set_layout_engine("none")  # the layout is fixed from now on: no relayout per shot
+        self._background = self.figure.canvas.copy_from_bbox(self.figure.bbox)
+        self._key = self._frame_key(result)
+
+    def png(self, result) -> bytes:
+        """The joint plot of ``result`` as PNG bytes (see the class docstring)."""
+        import PIL.Image
+
+        result = as_shot_result(result)
+        if self._key != self._frame_key(result) or not self._fits(result):
+            self._redraw(result)
+        t = np.asarray(result.t, dtype=float)
+        saturated = np.asarray(result.saturated, dtype=bool)
+        canvas = self.figure.canvas
+        canvas.restore_region(self._background)
+        for panel, ((curve, clamped, release), (values, _, _, _)) in enumerate(zip(self._moving, _joint_series(result))):
+            hit = saturated[:, panel // 2]
+            curve.set_data(t, values)
+            clamped.set_data(t[hit], values[hit])
+            release.set_xdata([result.t_release, result.t_release])
+            for artist in (curve, clamped, release):
+                curve.axes.draw_artist(artist)
+        buffer = io.BytesIO()
+        PIL.Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).save(
+            buffer, format="png", compress_level=1)
+        return buffer.getvalue()
 
 
 # -- the ball's flight -----------------------------------------------------------------------------

@@ -18,8 +18,6 @@ fail on lists and float32 arrays under numpy 2.
 
 from __future__ import annotations
 
-import html
-import sys
 import warnings
 from pathlib import Path
 
@@ -29,8 +27,7 @@ from .. import court
 from .._checks import as_scalar, as_vector
 from ..arm import LOWER_ARM, UPPER_ARM, Arm
 from . import as_hoop, as_shot_result
-from .windows import (BACKENDS, StaticWindow, _meshcat, as_page_path, choose_backend, output_page,  # noqa: F401
-                      start_live_window, write_page)
+from .windows import BACKENDS, StaticWindow, _meshcat, as_page_path, choose_backend, start_live_window, write_page  # noqa: F401
 
 #: Colours (0xRRGGBB). Chosen distinct so a screenshot can be checked for them.
 BALL_ORANGE = 0xEE6A1B
@@ -57,47 +54,120 @@ CAMERA_POSITION = [-0.5, 1.4, 5.2]
 # -- transforms (always float64 4x4) ---------------------------------------------------------------
 
 
+def _identity(shape) -> np.ndarray:
+    return np.broadcast_to(np.eye(4), tuple(shape) + (4, 4)).copy()
+
+
 def translation(p) -> np.ndarray:
-    """Homogeneous translation by p (m), a float64 (4, 4) array."""
-    T = np.eye(4)
-    T[:3, 3] = np.asarray(p, dtype=np.float64)
+    """Homogeneous translation by p (m), a float64 (4, 4) array; p (..., 3) gives (..., 4, 4)."""
+    p = np.asarray(p, dtype=np.float64)
+    T = _identity(p.shape[:-1])
+    T[..., :3, 3] = p
     return T
 
 
-def rot_z(angle: float) -> np.ndarray:
-    """Homogeneous rotation by ``angle`` rad about z."""
+def rot_z(angle) -> np.ndarray:
+    """Homogeneous rotation by ``angle`` rad about z; an array of angles gives a stack of them."""
     c, s = np.cos(angle), np.sin(angle)
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
+    T = _identity(np.shape(angle))
+    T[..., 0, 0], T[..., 0, 1], T[..., 1, 0], T[..., 1, 1] = c, -s, s, c
     return T
 
 
-def rot_y(angle: float) -> np.ndarray:
+def rot_y(angle) -> np.ndarray:
     """Homogeneous rotation by ``angle`` rad about y (so ``rot_y(-tilt)`` raises +x by ``tilt``)."""
     c, s = np.cos(angle), np.sin(angle)
-    T = np.eye(4)
-    T[0, 0], T[0, 2], T[2, 0], T[2, 2] = c, s, -s, c
+    T = _identity(np.shape(angle))
+    T[..., 0, 0], T[..., 0, 2], T[..., 2, 0], T[..., 2, 2] = c, s, -s, c
     return T
 
 
 def joint_transforms(q) -> dict:
     """The transform of every moving node for joint vector q, keyed by path below ``basketbro/arm``.
 
+    q (4,) gives (4, 4) transforms; a path q (K, 4) gives (K, 4, 4) stacks, one per row (an animation).
+
     >>> T = joint_transforms([0.0, 0.0, 1.5, 0.0])
     >>> T["pan/tilt/elbow"][:3, 3].tolist()
     [2.5, 0.0, 0.0]
     """
-    pan, tilt, d, elbow = np.asarray(q, dtype=np.float64)
-    out = {"pan": rot_z(pan), "pan/tilt": rot_y(-tilt), "pan/tilt/elbow": translation([UPPER_ARM + d, 0, 0]) @ rot_y(-elbow)}
+    pan, tilt, d, elbow = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
+    zero = np.zeros_like(d)
+    out = {"pan": rot_z(pan), "pan/tilt": rot_y(-tilt),
+           "pan/tilt/elbow": translation(np.stack([UPPER_ARM + d, zero, zero], -1)) @ rot_y(-elbow)}
     for k in range(1, STAGES + 1):
-        out[f"pan/tilt/stage{k}"] = translation([k * d / STAGES, 0.0, 0.0])
+        out[f"pan/tilt/stage{k}"] = translation(np.stack([k * d / STAGES, zero, zero], -1))
     return out
 
 
 def pose(node, q):
-    """Set the joint transforms of joint vector q on ``node``: the visualizer or one animation frame."""
+    """Set the joint transforms of joint vector q on ``node`` (the visualizer)."""
     for path, T in joint_transforms(q).items():
         node[f"basketbro/arm/{path}"].set_transform(T)
+
+
+def quaternions(T) -> np.ndarray:
+    """Unit quaternions (x, y, z, w), three.js's order, of the rotations in T (..., 4, 4) (Shepperd's method).
+
+    Each row takes the formula whose square root is largest, so none divides by a small number.
+
+    >>> quaternions(rot_z(np.pi / 2)).round(6).tolist()
+    [0.0, 0.0, 0.707107, 0.707107]
+    """
+    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
+    m = {(i, j): R[..., i, j] for i in range(3) for j in range(3)}
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    # 4 w^2, 4 x^2, 4 y^2, 4 z^2 each equal 1 plus one of these.
+    candidates = np.stack([trace, 2 * m[0, 0] - trace, 2 * m[1, 1] - trace, 2 * m[2, 2] - trace], -1)
+    root = 0.5 * np.sqrt(np.maximum(1.0 + candidates, 0.0))  # |w|, |x|, |y|, |z| of the candidate formulas
+    a, b, c = m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]   # 4 w (x, y, z)
+    e, f, g = m[0, 1] + m[1, 0], m[0, 2] + m[2, 0], m[1, 2] + m[2, 1]   # 4 (xy, xz, yz)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        by = [np.stack([a, b, c, 4 * root[..., 0] ** 2], -1) / (4 * root[..., :1]),            # w largest
+              np.stack([4 * root[..., 1] ** 2, e, f, a], -1) / (4 * root[..., 1:2]),            # x largest
+              np.stack([e, 4 * root[..., 2] ** 2, g, b], -1) / (4 * root[..., 2:3]),            # y largest
+              np.stack([f, g, 4 * root[..., 3] ** 2, c], -1) / (4 * root[..., 3:4])]            # z largest
+    choice = np.argmax(candidates, axis=-1)[..., None, None]
+    return np.take_along_axis(np.stack(by, -2), choice, axis=-2)[..., 0, :]
+
+
+class Keyframes:
+    """A meshcat animation given as whole tracks, for ``Visualizer.set_animation``.
+
+    ``add(path, T)`` gives node ``path`` one transform per frame (T (K, 4, 4)); frame k plays at k / fps s.
+    Lowered, each node's clip holds three.js's own keyframe-track form, ``times`` (frames) and ``values``
+    as float64 arrays (msgpack typed-array extension 0x18, which the viewer reads as a Float64Array):
+    one array per track instead of meshcat's one dictionary per key, so building and packing a
+    9 s throw takes milliseconds. ``AnimationClip.parse`` in the viewer reads both forms the same way.
+    """
+
+    def __init__(self, fps=DEFAULT_FPS):
+        self.fps = float(fps)
+        self.nodes = {}
+
+    def add(self, path: str, T):
+        T = np.asarray(T, dtype=np.float64)
+        self.nodes[path] = (np.ascontiguousarray(T[:, :3, 3]), quaternions(T))
+
+    def lower(self) -> list:
+        import umsgpack
+
+        def array(values):
+            return umsgpack.Ext(0x18, np.ascontiguousarray(values, dtype="<f8").tobytes())
+
+        out = []
+        for path, (position, quaternion) in self.nodes.items():
+            times = array(np.arange(len(position), dtype=np.float64))
+            tracks = [{"name": ".position", "type": "vector3", "times": times, "values": array(position.ravel())},
+                      {"name": ".quaternion", "type": "quaternion", "times": times, "values": array(quaternion.ravel())}]
+            out.append({"path": path, "clip": {"fps": self.fps, "name": "default", "tracks": tracks}})
+        return out
+
+
+def keyframe_values(track) -> tuple:
+    """(frames (K,), values (K, n)) of one lowered ``Keyframes`` track, e.g. to check what the viewer will play."""
+    frames = np.frombuffer(track["times"].data, dtype="<f8")
+    return frames, np.frombuffer(track["values"].data, dtype="<f8").reshape(len(frames), -1)
 
 
 def _along_x(length: float, start: float = 0.0) -> np.ndarray:
@@ -152,11 +222,9 @@ class Scene:
     True
     """
 
-    _pages_written = 0
-
     def __init__(self, arm=None, *, backend="auto", release=None, hoop=None, pile=None):
         self.arm = Arm() if arm is None else arm
-        self._page = None
+        self._view = None
         self.backend = choose_backend(backend)
         m = _meshcat()
         if self.backend == "live":
@@ -172,7 +240,6 @@ class Scene:
         self.window = window
         self.vis = m.Visualizer(window=window)
         self._g = m.geometry
-        self._animation = m.animation
         self._build_static()
         self.set_release(court.DEFAULT_RELEASE if release is None else release)
         self.set_hoop(court.DEFAULT_HOOP if hoop is None else hoop)
@@ -292,12 +359,7 @@ class Scene:
         ball = np.asarray(result.ball_position, dtype=np.float64)[index]
         self.set_configuration(q[0])
         self.set_ball(ball[0])
-        animation = self._animation.Animation(default_framerate=fps)
-        for k in frames:
-            with animation.at_frame(self.vis, int(k)) as frame:
-                pose(frame, q[k])
-                frame["basketbro/ball"].set_transform(translation(ball[k]))
-        self.vis.set_animation(animation, play=play, repetitions=repetitions)
+        self._play(q, {"basketbro/ball": translation(ball)}, fps, play, repetitions)
         self.frame_times, self.frame_samples = times, index
         return self
 
@@ -314,7 +376,7 @@ class Scene:
         >>> [c["animations"] for c in scene.clear_animation().window.commands if c["type"] == "set_animation"][-1]
         []
         """
-        self.vis.set_animation(self._animation.Animation(default_framerate=DEFAULT_FPS), play=False)
+        self.vis.set_animation(Keyframes(DEFAULT_FPS), play=False)
         self.set_configuration(self.arm.home)
         self.set_ball(self.pile)
         self.frame_times = self.frame_samples = None
@@ -329,9 +391,10 @@ class Scene:
         >>> scene = Scene(backend="static").animate_path([[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]])
         >>> animation = [c for c in scene.window.commands if c["type"] == "set_animation"][-1]
         >>> elbow = next(a["clip"] for a in animation["animations"] if a["path"].endswith("tilt/elbow"))
-        >>> elbow["fps"], [key["time"] for key in elbow["tracks"][0]["keys"]]   # frames 0 and 1 at 2 fps
-        (2.0, [0, 1])
-        >>> float(elbow["tracks"][0]["keys"][-1]["value"][0])   # the elbow sits at 1 + d = 2 m along the upper arm
+        >>> frames, positions = keyframe_values(elbow["tracks"][0])
+        >>> elbow["fps"], frames.tolist()   # frames 0 and 1 at 2 fps
+        (2.0, [0.0, 1.0])
+        >>> float(positions[-1, 0])   # the elbow sits at 1 + d = 2 m along the upper arm
         2.0
         """
         from .._checks import as_batch
@@ -339,12 +402,15 @@ class Scene:
         Q, _ = as_batch(q, "q", 4, "joint path (K, 4) of (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
         fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
         self.set_configuration(Q[0])
-        animation = self._animation.Animation(default_framerate=fps)
-        for k, q_k in enumerate(Q):
-            with animation.at_frame(self.vis, k) as frame:
-                pose(frame, q_k)
-        self.vis.set_animation(animation, play=play, repetitions=repetitions)
+        self._play(Q, {}, fps, play, repetitions)
         return self
+
+    def _play(self, q, others, fps, play, repetitions):
+        """Send the animation of joint path q (K, 4) and of the ``others`` nodes' transforms (K, 4, 4)."""
+        animation = Keyframes(fps)
+        for path, T in {**{f"basketbro/arm/{p}": T for p, T in joint_transforms(q).items()}, **others}.items():
+            animation.add(self.vis[path].path.lower(), T)
+        self.vis.set_animation(animation, play=play, repetitions=repetitions)
 
     # -- output ----------------------------------------------------------------------------------
 
@@ -361,13 +427,15 @@ class Scene:
         """
         return write_page(as_page_path(path), self.html())
 
-    def show(self, height=420, *, path=None, inline=None):
-        """The object a notebook cell returns to display the scene.
+    def show(self, height=420, *, path=None, inline=False):
+        """What a notebook cell returns to display the scene.
 
-        Live: an iframe on the viewer's URL. Static: the page is written to ``path`` (default
-        ``output_page("scene<k>")``: ``_output/`` next to the notebook, one file per scene) and shown as an
-        iframe with that relative ``src``, so the notebook stays small. ``inline=True`` embeds the page in the output instead
-        (``srcdoc``, about 1 MB; the default in Colab, which serves no local files).
+        Live: an iframe on the viewer's URL (127.0.0.1). Server-less: the scene's ``MeshcatView``, meshcat's
+        viewer running inside the cell's output and fed over the widget channel (no URL, no file, no port;
+        see ``basketbro_edu.viz.viewer``); every later change to the scene reaches it in place. ``path``
+        also writes the standalone page there (to open in a browser tab). ``inline=True`` shows the
+        standalone page in a ``srcdoc`` frame instead of the widget (about 1 MB in the saved notebook), for
+        renderers without widgets.
         """
         from IPython.display import HTML, IFrame
 
@@ -375,25 +443,34 @@ class Scene:
         # notebook must not.
         if self.backend == "live":
             return HTML(IFrame(self.vis.url(), width="100%", height=height)._repr_html_())
-        if inline is None:
-            inline = "google.colab" in sys.modules
+        if path is not None:
+            self.save(path)
         if inline:
             srcdoc = self.html().replace("&", "&amp;").replace('"', "&quot;")
             return HTML(f'<div><iframe srcdoc="{srcdoc}" style="width: 100%; height: {int(height)}px; border: none">'
                         "</iframe></div>")
-        if path is None:
-            if self._page is None:
-                Scene._pages_written += 1
-                self._page = output_page(f"scene{Scene._pages_written}")
-            path = self._page
-        path = self.save(path)
-        # The page is not committed with the notebook: say where it is and how to get it back, so a stored
-        # output opened before the cell runs explains its empty frame.
-        src = html.escape(path.as_posix(), quote=True)
-        caption = (f'<p style="font-size: smaller; color: #555">3D view: <a href="{src}" target="_blank">{src}</a>, '
-                   "written when this cell runs (run the cell to create it; the page also plays on its own in a "
-                   "browser).</p>")
-        return HTML(IFrame(path.as_posix(), width="100%", height=height)._repr_html_() + caption)
+        return self.view(height)
+
+    def view(self, height=420):
+        """The scene as a widget ``height`` px high, to lay out with other widgets (one per scene, made on first use).
+
+        Server-less: its ``MeshcatView``. Live: an ``ipywidgets.HTML`` iframe on the viewer's URL.
+        """
+        if self._view is None:
+            if self.backend == "live":
+                import ipywidgets as widgets
+
+                self._view = widgets.HTML(layout=widgets.Layout(width="100%"))
+            else:
+                from .viewer import MeshcatView
+
+                self._view = MeshcatView(self.window, height=height)
+        if self.backend == "live":
+            self._view.value = (f'<iframe src="{self.vis.url()}" style="width: 100%; height: {int(height)}px; '
+                                'border: none"></iframe>')
+        else:
+            self._view.height = int(height)
+        return self._view
 
     def _ipython_display_(self):
         from IPython.display import display
@@ -401,7 +478,9 @@ class Scene:
         display(self.show())
 
     def close(self):
-        """Stop the live server (if any). The static backend owns no process."""
+        """Stop the live server (if any) and close the in-notebook view. The static backend owns no process."""
+        if self._view is not None:
+            self._view.close()
         close = getattr(self.window, "close", None)
         if callable(close):
             close()

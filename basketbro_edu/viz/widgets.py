@@ -2,8 +2,9 @@
 
 ``ShotLab()`` is the report's RViz session in a notebook: sliders place the release point and the hoop
 (the report's draggable markers), the Shoot button is its Enter key, and the lab shows the outcome, the
-diagnosis in words, the joint plot and the throw in 3D. ``JointSliders(arm)`` is a teach pendant: one
-slider per joint, the arm and its tip coordinates follow.
+diagnosis in words, the joint plot and the throw in 3D; while a control is dragged its outcome line gives
+the planner's verdict live. ``JointSliders(arm)`` is a teach pendant: one slider per joint, the arm and
+its tip coordinates follow as the slider moves. The 3D view is updated in place (``viz.viewer``).
 
 Both are plain objects holding their widgets, so they run headless: a test sets slider values, calls
 ``lab.shoot_button.click()`` and reads ``lab.outcome.value``, ``lab.figure`` (the matplotlib Figure
@@ -19,8 +20,6 @@ marker also stops the previous throw in the 3D view (it flew to the old markers)
 from __future__ import annotations
 
 import html
-import io
-from pathlib import Path
 
 import numpy as np
 
@@ -34,59 +33,51 @@ RELEASE_RANGES = ((-3.0, 5.0), (-3.0, 3.0), (-1.4, 4.5))
 HOOP_RANGES = ((0.5, 10.0), (-5.0, 5.0), (-1.0, 4.5))
 
 
-def _png(figure) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=80)
-    return buffer.getvalue()
-
-
 def _message(text: str, color: str = "#333") -> str:
     return f'<span style="color: {color}">{html.escape(text)}</span>'
 
 
 class _SceneView:
-    """The 3D view inside a widget: an iframe on the live viewer, or on the static page written to ``page``."""
+    """The 3D view inside a widget, under a notice line: the scene's in-notebook ``MeshcatView``, or an iframe on the live viewer.
 
-    def __init__(self, scene, page, height=420):
+    The server-less view receives every command the scene sends as it is sent, so nothing is rebuilt;
+    the live viewer updates by itself.
+    """
+
+    def __init__(self, scene, height=420):
         import ipywidgets as widgets
 
         self.scene = scene
-        self.page = Path(page)
-        self.height = height
-        self.version = 0
-        self.html = widgets.HTML(layout=widgets.Layout(width="100%"))
-        if scene.backend == "live":
-            self.html.value = self._iframe(scene.vis.url())
-
-    def _iframe(self, src):
-        return (f'<iframe src="{html.escape(src)}" style="width: 100%; height: {self.height}px; '
-                f'border: none"></iframe>')
-
-    def _notice(self, notice):
-        return f'<div style="color: #a15c00; font-weight: bold">{html.escape(notice)}</div>' if notice else ""
+        self.notice = widgets.HTML("")
+        self.frame = scene.view(height)
+        self.widget = widgets.VBox([self.notice, self.frame], layout=widgets.Layout(flex="1"))
 
     def refresh(self, notice=""):
-        """Show the scene's current state (the live viewer updates by itself), under ``notice`` if given."""
-        if self.scene.backend == "live":
-            value = self._notice(notice) + self._iframe(self.scene.vis.url())
-            if self.html.value != value:  # an unchanged value keeps the live iframe as it is
-                self.html.value = value
-            return
-        self.scene.save(self.page)
-        self.version += 1  # a new query string makes the browser reload the rewritten page
-        self.html.value = self._notice(notice) + self._iframe(f"{self.page.as_posix()}?v={self.version}")
+        """Show the scene (its current state reaches the view by itself) under ``notice`` if given."""
+        self.notice.value = f'<div style="color: #a15c00; font-weight: bold">{html.escape(notice)}</div>' if notice else ""
+        self.frame.layout.display = None
 
     def blank(self, notice):
-        """Show ``notice`` alone: the scene could not be shown, so no stale picture stays on screen."""
-        self.html.value = self._notice(notice)
+        """Show ``notice`` alone: the scene could not be drawn, so no stale picture stays on screen."""
+        self.refresh(notice)
+        self.frame.layout.display = "none"
 
 
 def _slider(description, low, high, value, step):
     import ipywidgets as widgets
 
+    # continuous_update: the lab's verdict and the pendant's arm follow the slider while it is dragged.
     return widgets.FloatSlider(value=float(value), min=low, max=high, step=step, description=description,
-                               continuous_update=False, readout_format=".2f",
+                               continuous_update=True, readout_format=".2f",
                                style={"description_width": "initial"})
+
+
+def _checkbox(description, value=False):
+    import ipywidgets as widgets
+
+    # indent=False and an automatic width: the whole label shows, never "lock the prismatic joint (d ...".
+    return widgets.Checkbox(value=value, description=description, indent=False,
+                            style={"description_width": "initial"}, layout=widgets.Layout(width="auto"))
 
 
 class _Panel:
@@ -106,8 +97,22 @@ class _Panel:
         self.scene.close()
 
 
+_OUTCOME_COLORS = {"made": "#1a7f1a", "missed": "#b00", "unreachable": "#a15c00"}
+
+
+def _outcome_line(outcome, text=""):
+    color = _OUTCOME_COLORS.get(outcome, "#333")
+    tail = f" {html.escape(text)}" if text else ""
+    return f'<b style="color: {color}">{html.escape(outcome.upper())}</b>{tail}'
+
+
 class ShotLab(_Panel):
     """Sliders for the release point and the hoop, options, a Shoot button, the outcome, the plot and the 3D view.
+
+    While a control moves, the outcome line gives the planner's verdict for the controls as they stand
+    (made / missed / unreachable and why: ``plan_shot`` alone, tens of milliseconds, and always the
+    outcome the shot will have); Shoot runs the whole shot and shows its outcome, its diagnosis, the
+    joint plot and the throw in the 3D view, updated in place.
 
     Parameters
     ----------
@@ -115,48 +120,51 @@ class ShotLab(_Panel):
         The base arm (default ``Arm()``); the lock toggle and the velocity-limit scale derive the arm
         actually used for each shot from it.
     backend:
-        The scene backend, ``"auto"``, ``"live"`` or ``"static"`` (see ``basketbro_edu.viz.scene``).
-    page:
-        Where the static backend writes the page the 3D view shows; default
-        ``scene.output_page("shot_lab")`` (``_output/`` next to the notebook).
+        The scene backend, ``"auto"``, ``"live"`` or ``"static"`` (see ``basketbro_edu.viz.windows``).
     """
 
-    def __init__(self, arm=None, *, backend="auto", page=None):
+    def __init__(self, arm=None, *, backend="auto"):
         import ipywidgets as widgets
 
-        from .scene import Scene, output_page
+        from .plots import JointPlot
+        from .scene import Scene
 
         self.base_arm = Arm() if arm is None else arm
         self.result = None
         self.figure = None
+        self.joint_plot = JointPlot()
         self.scene = Scene(self.base_arm, backend=backend)
-        self.view = _SceneView(self.scene, output_page("shot_lab") if page is None else page)
+        self.view = _SceneView(self.scene)
         axes = "xyz"
         self.release_sliders = [
             _slider(f"release {axes[i]} [m]", *RELEASE_RANGES[i], court.DEFAULT_RELEASE[i], 0.05) for i in range(3)
         ]
         self.hoop_sliders = [_slider(f"hoop {axes[i]} [m]", *HOOP_RANGES[i], court.DEFAULT_HOOP[i], 0.05) for i in range(3)]
-        self.lock = widgets.Checkbox(value=self.base_arm.lock_prismatic, description="lock the prismatic joint (d = 0)")
+        self.lock = _checkbox("lock the prismatic joint (d = 0)", self.base_arm.lock_prismatic)
         self.strategy = widgets.Dropdown(options=list(STRATEGIES), value=next(iter(STRATEGIES)), description="strategy")
         self.speed_scale = _slider("velocity-limit scale", 0.2, 3.0, 1.0, 0.05)
-        self.secondary = widgets.Checkbox(value=False, description="secondary task: pull toward home")
+        self.secondary = _checkbox("secondary task: pull toward home")
         self._throw_shown = False
         self.shoot_button = widgets.Button(description="Shoot", button_style="warning", icon="basketball-ball")
-        self.outcome = widgets.HTML(_message("Place the release point and the hoop, then press Shoot."))
-        self.diagnosis = widgets.HTML("")
-        self.plot = widgets.Image(format="png", layout=widgets.Layout(width="100%"))
+        self.outcome = widgets.HTML("")
+        self.diagnosis = widgets.HTML(_message("Place the release point and the hoop, then press Shoot."))
+        # Hidden until the first shot: an empty image would show the browser's broken-image icon.
+        self.plot = widgets.Image(format="png", layout=widgets.Layout(width="100%", display="none"))
         for slider in self.release_sliders + self.hoop_sliders:
             slider.observe(self._on_marker, names="value")
-        self.lock.observe(self._on_lock, names="value")
+        for control in (self.lock, self.strategy, self.speed_scale, self.secondary):
+            control.observe(self._on_option, names="value")
         self._on_lock()
         self.shoot_button.on_click(lambda _button: self.shoot())
         controls = widgets.VBox(
             [widgets.HTML("<b>release point</b>"), *self.release_sliders, widgets.HTML("<b>hoop</b>"),
-             *self.hoop_sliders, self.lock, self.strategy, self.speed_scale, self.secondary, self.shoot_button]
+             *self.hoop_sliders, self.lock, self.strategy, self.speed_scale, self.secondary, self.shoot_button],
+            layout=widgets.Layout(min_width="320px"),
         )
-        top = widgets.HBox([controls, widgets.VBox([self.view.html], layout=widgets.Layout(flex="1"))])
+        top = widgets.HBox([controls, self.view.widget])
         self.widget = widgets.VBox([top, self.outcome, self.diagnosis, self.plot])
         self.view.refresh()
+        self.verdict()
 
     # -- reading the controls --------------------------------------------------------------------
 
@@ -178,7 +186,7 @@ class ShotLab(_Panel):
                    qdot_max=base.qdot_max * float(self.speed_scale.value), home=home)
 
     def options(self) -> dict:
-        """The keyword options handed to ``simulate_shot``."""
+        """The keyword options handed to ``plan_shot`` and ``simulate_shot``."""
         options = {"strategy": self.strategy.value}
         if self.secondary.value and not self.lock.value:  # the locked arm has no null space to use
             options["secondary"] = "home"
@@ -186,9 +194,34 @@ class ShotLab(_Panel):
 
     # -- reacting --------------------------------------------------------------------------------
 
-    def _on_lock(self, _change=None):
+    def verdict(self):
+        """Show the planner's verdict for the controls as they stand (no simulation); return the ``ShotPlan``.
+
+        The plan's ``expected_outcome`` is always the outcome Shoot will give, so this line is exact.
+        Returns None (and says why) when the controls describe no shot that can be planned.
+        """
+        from ..planner import plan_shot
+
+        try:
+            plan = plan_shot(self.arm(), self.release, self.hoop, **self.options())
+        except Exception as error:  # noqa: BLE001 - a bad combination is a message, never a traceback
+            self.outcome.value = _message(f"This shot cannot be planned: {error}", "#b00")
+            return None
+        if plan.reason:
+            text = f"(predicted) {plan.reason}"
+        else:
+            text = (f"(predicted) flight {plan.flight_time:.2f} s, the busiest joint at "
+                    f"{100 * float(np.max(plan.peak_speed_ratio)):.0f}% of its speed limit")
+        self.outcome.value = _outcome_line(plan.expected_outcome, text + ": press Shoot to throw.")
+        return plan
+
+    def _on_lock(self):
         # Locked, the arm has 3 joints for a 3D tip position: no self-motion for a secondary task to use.
         self.secondary.disabled = bool(self.lock.value)
+
+    def _on_option(self, _change=None):
+        self._on_lock()
+        self.verdict()
 
     def _on_marker(self, _change=None):
         # A slider must never raise into the notebook: every failure becomes the lab's message.
@@ -202,13 +235,11 @@ class ShotLab(_Panel):
             self.scene.set_hoop(self._hoop_seen_from_release())
         except Exception as error:  # noqa: BLE001
             problem = error
-        try:
-            self.view.refresh(notice)  # also after a failure: the view must not keep showing a stopped throw
-        except Exception as error:  # noqa: BLE001
-            problem = problem or error
-            self.view.blank(notice or "The 3D view cannot be shown.")
+        self.view.refresh(notice)
         if problem is not None:
             self.outcome.value = _message(f"Cannot draw this scene: {problem}", "#b00")
+        else:
+            self.verdict()
 
     def _hoop_seen_from_release(self):
         """The hoop as a shot will build it: its board behind the rim as seen from the release point."""
@@ -220,6 +251,7 @@ class ShotLab(_Panel):
         """Take the previous throw off the screen: no joint plot; the 3D view shows the markers, no throw."""
         self.figure = None
         self.plot.value = b""
+        self.plot.layout.display = "none"
         self._throw_shown = False
         try:
             self.scene.clear_animation()
@@ -238,8 +270,6 @@ class ShotLab(_Panel):
 
         Returns the ``ShotResult`` (None if the shot could not be simulated; the lab then says why).
         """
-        from .plots import plot_joints
-
         self.outcome.value = _message("Shooting...")
         try:
             from ..shot import simulate_shot
@@ -252,41 +282,39 @@ class ShotLab(_Panel):
             self.diagnosis.value = _message("Move the release point or the hoop, or change the options, and try again.")
             return None
         self.result = result
-        color = {"made": "#1a7f1a", "missed": "#b00", "unreachable": "#a15c00"}.get(result.outcome, "#333")
-        self.outcome.value = f'<b style="color: {color}">{html.escape(result.outcome.upper())}</b>'
+        self.outcome.value = _outcome_line(result.outcome)
         self.diagnosis.value = _message(result.diagnosis)
         if self.secondary.value and self.lock.value:
             self.diagnosis.value += "<br>" + _message(
                 "(The secondary task was not used: the locked arm has no redundant joint to move without moving the tip.)")
         try:
-            figure = plot_joints(result)
-            png = _png(figure)
-            self.scene.animate(result)
+            self.scene.animate(result)  # the 3D view first: it is what the student watches
             self.view.refresh()
+            png = self.joint_plot.png(result)
         except Exception as error:  # noqa: BLE001
             self._clear_throw("No throw shown: this shot could not be drawn (see the message below).")
             self.diagnosis.value += "<br>" + _message(f"(could not draw this shot: {error})", "#b00")
             return result
-        self.figure, self.plot.value, self._throw_shown = figure, png, True
+        self.figure, self.plot.value, self._throw_shown = self.joint_plot.figure, png, True
+        self.plot.layout.display = None
         return result
 
 
-
 class JointSliders(_Panel):
-    """A teach pendant: one slider per joint; the arm in the 3D view and the tip coordinates follow.
+    """A teach pendant: one slider per joint; the arm in the 3D view and the tip coordinates follow while a slider moves.
 
     ``q`` is the current joint vector; ``tip`` the text showing fk(q) (m) and the manipulability.
     The prismatic slider is disabled for a locked arm.
     """
 
-    def __init__(self, arm=None, *, backend="auto", page=None):
+    def __init__(self, arm=None, *, backend="auto"):
         import ipywidgets as widgets
 
-        from .scene import Scene, output_page
+        from .scene import Scene
 
         self.arm = Arm() if arm is None else arm
         self.scene = Scene(self.arm, backend=backend)
-        self.view = _SceneView(self.scene, output_page("joint_sliders") if page is None else page)
+        self.view = _SceneView(self.scene)
         self.sliders = []
         for j, (name, unit) in enumerate(zip(JOINT_NAMES, JOINT_UNITS)):
             step = 0.01 if unit == "m" else np.pi / 180
@@ -296,8 +324,8 @@ class JointSliders(_Panel):
             slider.observe(self._on_change, names="value")
             self.sliders.append(slider)
         self.tip = widgets.HTML()
-        self.widget = widgets.HBox([widgets.VBox([*self.sliders, self.tip]),
-                                    widgets.VBox([self.view.html], layout=widgets.Layout(flex="1"))])
+        self.widget = widgets.HBox([widgets.VBox([*self.sliders, self.tip], layout=widgets.Layout(min_width="320px")),
+                                    self.view.widget])
         self._on_change()
 
     @property
@@ -315,4 +343,3 @@ class JointSliders(_Panel):
                               f"<br>manipulability = {w:.3f}")
         except Exception as error:  # noqa: BLE001
             self.tip.value = _message(f"Cannot show this configuration: {error}", "#b00")
-

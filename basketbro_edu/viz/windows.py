@@ -79,7 +79,8 @@ class StaticWindow:
     It implements the protocol ``meshcat.Visualizer(window=...)`` expects, ``send(command)`` and
     ``get_scene()``, keeping the scene tree exactly as meshcat's server does (a later ``set_object`` on a
     path replaces the earlier one, ``delete`` prunes). ``commands`` lists every lowered command received,
-    in order, so tests can check what was sent.
+    in order, so tests can check what was sent. Each callable in ``listeners`` receives every command as
+    the msgpack bytes meshcat's viewer reads (``MeshcatView`` forwards them to the notebook's front end).
     """
 
     title = "Basketbro"
@@ -91,6 +92,7 @@ class StaticWindow:
         self._walk = m.servers.tree.walk
         self.tree = self._tree_factory()
         self.commands = []
+        self.listeners = []
 
     def send(self, command):
         import umsgpack
@@ -117,19 +119,26 @@ class StaticWindow:
                 self.tree = self._tree_factory()
         else:
             raise ValueError(f"command must be a meshcat drawing command, got type {kind!r}")
+        for listener in self.listeners:
+            listener(packed)
+
+    def scene_commands(self) -> list:
+        """The recorded scene as it stands, as msgpack commands in the order meshcat's static page replays them."""
+        parts = []
+        for node in self._walk(self.tree):
+            if node.object is not None:
+                parts.append(node.object)
+            parts.extend(node.properties)
+            if node.transform is not None:
+                parts.append(node.transform)
+            if node.animation is not None:
+                parts.append(node.animation)
+        return parts
 
     def get_scene(self) -> str:
         """The standalone HTML page of the recorded scene (about 0.9 MB: the viewer is inlined)."""
         m = _meshcat()
-        parts = []
-        for node in self._walk(self.tree):
-            if node.object is not None:
-                parts.append(_create_command(node.object))
-            parts.extend(_create_command(p) for p in node.properties)
-            if node.transform is not None:
-                parts.append(_create_command(node.transform))
-            if node.animation is not None:
-                parts.append(_create_command(node.animation))
+        parts = [_create_command(command) for command in self.scene_commands()]
         bundle = Path(m.viewer_assets_path(), "dist", "main.min.js").read_text(encoding="utf-8")
         return _PAGE.format(title=self.title, bundle=bundle, commands="".join(parts))
 
