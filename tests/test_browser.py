@@ -7,10 +7,8 @@ that the page's console shows no uncaught error, and that no browser process out
 Skipped, with that reason, where Chromium is not installed; CI installs it (.ci/run).
 """
 
-import os
 import shutil
-import signal
-import subprocess
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -26,6 +24,9 @@ from basketbro_edu import Arm, court
 from basketbro_edu.shot import simulate_shot
 from basketbro_edu.viz import save_animation, scene
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
+import execute_notebooks  # noqa: E402  (the one place that drives headless Chromium)
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium is not installed (apt install chromium)")
 
@@ -36,25 +37,7 @@ TIMEOUT_S = 90
 
 def screenshot(page, png, budget_ms, profile):
     """Render ``page`` in headless Chromium after ``budget_ms`` of virtual time; return its console log."""
-    command = [
-        CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--disable-default-apps", "--no-first-run", "--no-default-browser-check", "--mute-audio",
-        f"--user-data-dir={profile}", "--window-size=800,600", f"--virtual-time-budget={budget_ms}",
-        f"--screenshot={png}", "--enable-logging=stderr", "--v=0", page.as_uri(),
-    ]
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)  # its own group, so every helper process can be ended
-    try:
-        _, log = proc.communicate(timeout=TIMEOUT_S)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait()
-    assert png.exists(), f"Chromium wrote no screenshot (exit {proc.returncode}):\n{log[-2000:]}"
-    return log
+    return execute_notebooks.screenshot(CHROMIUM, page, png, budget_ms, profile, timeout=TIMEOUT_S)
 
 
 def colour_fraction(rgb, hue_range, min_saturation=0.5, min_value=0.25):

@@ -21,6 +21,7 @@ its kernel says "run the cell" instead (the notebook tooling stores a PNG snapsh
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 
 import anywidget
@@ -136,7 +137,10 @@ class MeshcatView(anywidget.AnyWidget):
 
     ``window`` is the ``StaticWindow`` the scene draws into; ``height`` the view's height in pixels.
     ``sent`` counts the commands forwarded to the front end after the first view appeared.
+    ``MeshcatView.views`` maps the widget id of every open view to it (the notebook tooling snapshots them).
     """
+
+    views = weakref.WeakValueDictionary()
 
     _esm = _ESM
     height = traitlets.Int(420).tag(sync=True)
@@ -149,6 +153,14 @@ class MeshcatView(anywidget.AnyWidget):
         self._shown = False
         window.listeners.append(self._forward)
         self.on_msg(self._on_message)
+        self._id = self.model_id
+        MeshcatView.views[self._id] = self
+
+    def close(self):
+        MeshcatView.views.pop(self._id, None)
+        if self._forward in self.window.listeners:
+            self.window.listeners.remove(self._forward)
+        super().close()
 
     def __repr__(self):
         # The text a saved notebook shows where widgets do not render: no memory address.

@@ -84,7 +84,11 @@ class _Panel:
     """What the lab and the pendant share: shown by Jupyter as their ``widget``, closed with their scene."""
 
     def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
+        bundle = self.widget._repr_mimebundle_(**kwargs)
+        data = bundle[0] if isinstance(bundle, tuple) else bundle
+        # What a front end without widgets shows instead of "VBox(children=(...": a line saying what this is.
+        data["text/plain"] = f"{type(self).__name__}: sliders and a 3D view (run the cell to use them)"
+        return bundle
 
     def display(self):
         from IPython.display import display
