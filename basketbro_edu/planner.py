@@ -61,7 +61,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ballistics, court, ik
-from ._checks import as_arm, as_choice, as_position, as_scalar
+from ._checks import (DURATION_RANGE, FLIGHT_TIME_RANGE, RATE_RANGE, SPEED_RANGE, as_arm, as_choice, as_position,
+                      as_scalar, check_samples)
 from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM
 from .flight import fly, fly_outcomes
 from .hoop import aim_problems, shot_hoops
@@ -96,7 +97,10 @@ class ShotOptions:
     ``strategy`` a name in ``strategies.STRATEGIES``, ``flight_time`` s (for a strategy that uses it, "fixed":
     default 1 s), ``tracking`` "clamped" or "ideal", ``durations`` three phase durations s, ``rate`` Hz,
     ``spline`` "cubic" or "quintic", ``secondary`` None or "home" (a pull toward home: module docstring),
-    ``throw_time`` and ``follow_through`` s. A bad value raises ValueError naming the option.
+    ``throw_time`` and ``follow_through`` s. Ranges (``basketbro_edu._checks``): ``flight_time`` in
+    [0.001, 1000] s, ``rate`` in [1, 10000] Hz, each duration, ``throw_time`` and ``follow_through`` in
+    [0.001, 60] s, and at most 100,000 samples in all (``sum(durations) rate``), which bounds the tracker's
+    work. A bad value raises ValueError naming the option.
 
     >>> ShotOptions(strategy="fixed", flight_time=0.8).steps
     (300, 275, 25, 25, 275)
@@ -137,21 +141,25 @@ class ShotOptions:
             users = [name for name, s in STRATEGIES.items() if s.uses_flight_time]
             raise ValueError(f"flight_time is only used by strategy={' or '.join(map(repr, users))}, got "
                              f"flight_time={flight_time!r} with strategy={strategy!r}")
-        set_(self, "flight_time", as_scalar(flight_time, "flight_time", "flight time in seconds", positive=True))
+        set_(self, "flight_time", as_scalar(flight_time, "flight_time", "flight time in seconds",
+                                            low=FLIGHT_TIME_RANGE[0], high=FLIGHT_TIME_RANGE[1]))
         as_choice(self.tracking, "tracking", TRACKING_MODES)
         as_choice(self.spline, "spline", SPLINES)
-        if self.secondary is not None and self.secondary != "home":
+        if self.secondary is not None and not (isinstance(self.secondary, str) and self.secondary == "home"):
             raise ValueError(f"secondary must be None or 'home', got {self.secondary!r}")
-        rate = as_scalar(self.rate, "rate", "sample rate in Hz", positive=True)
+        rate = as_scalar(self.rate, "rate", "sample rate in Hz", low=RATE_RANGE[0], high=RATE_RANGE[1])
         set_(self, "rate", rate)
         durations = self.durations
         if isinstance(durations, (str, bytes)) or np.shape(durations) != (3,):
             raise ValueError(f"durations must be three positive phase durations in seconds, got {durations!r}")
-        durations = tuple(as_scalar(d, "durations", "phase duration in seconds", positive=True) for d in durations)
+        low, high = DURATION_RANGE
+        durations = tuple(as_scalar(d, "durations", "phase duration in seconds", low=low, high=high)
+                          for d in durations)
         set_(self, "durations", durations)
-        throw_time = as_scalar(self.throw_time, "throw_time", "throw time in seconds", positive=True)
+        check_samples(sum(durations), rate, "durations and rate")
+        throw_time = as_scalar(self.throw_time, "throw_time", "throw time in seconds", low=low, high=high)
         follow_through = as_scalar(self.follow_through, "follow_through", "follow-through time in seconds",
-                                   positive=True)
+                                   low=low, high=high)
         set_(self, "throw_time", throw_time)
         set_(self, "follow_through", follow_through)
         n1, n2, n3 = (int(round(d * rate)) for d in durations)
@@ -532,16 +540,22 @@ def predict(arm, release, hoops, opts, *, record=False):
     velocity = np.einsum("nij,nj->ni", arm.jacobian(q_rel), qdot_rel)
     # A tip dragged below the floor by a clamped joint cannot release a ball: it stays on the floor (missed).
     flies = picked_up & (position[:, 2] >= court.FLOOR_Z + court.BALL_RADIUS) & (choice.status != "unreachable")
+    too_fast = flies & (np.linalg.norm(velocity, axis=-1) > SPEED_RANGE[1])  # beyond what a flight simulates
+    thrown = flies & ~too_fast
     made = np.zeros(len(hoops), dtype=bool)
     flight = None
-    if record and flies[0]:
+    if record and thrown[0]:
         t_release = tracked.t[tracked.segment_ends[RELEASE_SEGMENT]]
         flight = fly(position[0], velocity[0], hoops[0], t0=t_release, rate=opts.rate)
         made[0] = flight.made
-    elif flies.any():
-        made[flies] = fly_outcomes(position[flies], velocity[flies], [h for h, f in zip(hoops, flies) if f])[0]
+    elif thrown.any():
+        made[thrown] = fly_outcomes(position[thrown], velocity[thrown], [h for h, f in zip(hoops, thrown) if f])[0]
     outcome, feasible, reason = _outcome_reasons(choice, tracked, picked_up, flies, made, opts)
-    return Prediction(choice, tracked, position, velocity, picked_up, flies, outcome, feasible, reason, flight)
+    for h in np.flatnonzero(too_fast):  # missed: the flight is not simulated
+        reason[h] = (f"the ball would leave at {np.linalg.norm(velocity[h]):.4g} m/s, faster than the "
+                     f"{SPEED_RANGE[1]:g} m/s a flight is simulated at: lengthen the flight time or move the hoop "
+                     f"closer") + ("; " + choice.reason[h] if choice.reason[h] else "")
+    return Prediction(choice, tracked, position, velocity, picked_up, thrown, outcome, feasible, reason, flight)
 
 
 def shot_plan(arm, release, hoop, opts, prediction, i=0):

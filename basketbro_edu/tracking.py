@@ -29,7 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import JOINT_VECTOR, as_batch, as_choice, as_scalar
+from ._checks import (JOINT_VECTOR, MAX_COORDINATE, MAX_SAMPLES, RATE_RANGE, as_arm, as_batch, as_choice, as_flag,
+                      as_scalar)
 from .results import Tracked
 from .splines import boundary_matrix, monomials
 
@@ -47,11 +48,15 @@ def _targets(segments, q_start):
         count, q_target, qdot_target = segment
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
             raise ValueError(f"segments[{i}] steps must be a positive integer number of samples, got {count!r}")
-        qf, _ = as_batch(q_target, f"segments[{i}] q_target", 4, JOINT_VECTOR)
-        vf, _ = as_batch(qdot_target, f"segments[{i}] qdot_target", 4, "joint velocity (rad/s, m/s)")
+        qf, _ = as_batch(q_target, f"segments[{i}] q_target", 4, JOINT_VECTOR, bound=MAX_COORDINATE)
+        vf, _ = as_batch(qdot_target, f"segments[{i}] qdot_target", 4, "joint velocity (rad/s, m/s)",
+                         bound=MAX_COORDINATE)
         steps.append(int(count))
         goals.append((qf, vf))
-    q0, _ = as_batch(q_start, "q_start", 4, JOINT_VECTOR)
+    q0, _ = as_batch(q_start, "q_start", 4, JOINT_VECTOR, bound=MAX_COORDINATE)
+    if sum(steps) > MAX_SAMPLES:
+        raise ValueError(f"segments must take at most {MAX_SAMPLES} samples in all (the tracker's work bound), "
+                         f"got {sum(steps)}")
     sizes = {a.shape[0] for pair in goals for a in pair} | {q0.shape[0]}
     n = max(sizes)
     if sizes - {1, n}:
@@ -101,7 +106,8 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         Sequence of ``(steps, q_target, qdot_target)``: the target state, (4,) or (N, 4), due ``steps``
         samples after the previous one (all shots share the timing). Target accelerations are zero.
     rate:
-        Samples per second, Hz; dt = 1 / rate.
+        Samples per second, Hz, in [1, 10000]; dt = 1 / rate. The segments take at most 100,000 samples in
+        all (``_checks.MAX_SAMPLES``) and joint values lie within 1e6, so the work and every value are bounded.
     tracking:
         "clamped" (the report's re-spline with limits) or "ideal" (the splines, no limit).
     order:
@@ -118,10 +124,12 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
     >>> run.q_end[0, 0].round(12), bool(run.saturated.any())
     (array([0.5, 0. , 1. , 0. ]), False)
     """
+    arm = as_arm(arm)
     tracking = as_choice(tracking, "tracking", TRACKING_MODES)
-    if order not in (3, 5):
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order not in (3, 5):
         raise ValueError(f"order must be 3 (cubic) or 5 (quintic), got {order!r}")
-    rate = as_scalar(rate, "rate", "sample rate in Hz", positive=True)
+    rate = as_scalar(rate, "rate", "sample rate in Hz", low=RATE_RANGE[0], high=RATE_RANGE[1])
+    record = as_flag(record, "record")
     if isinstance(segments, (str, bytes)) or not hasattr(segments, "__len__") or len(segments) == 0:
         raise ValueError(f"segments must be a non-empty sequence of (steps, q_target, qdot_target), got {segments!r}")
     steps, state, targets = _targets(segments, q_start)
