@@ -267,7 +267,8 @@ class Hoop:
         set_(self, "rim_radius", _positive(self.rim_radius, "rim_radius", "rim radius in metres"))
         set_(self, "tube_radius", _positive(self.tube_radius, "tube_radius", "rim rod radius in metres"))
         if self.rim_radius <= BALL_RADIUS:
-            raise ValueError(f"rim_radius must exceed the ball radius {BALL_RADIUS} m, got {self.rim_radius}")
+            raise ValueError(f"rim_radius must be a rim radius in metres above the ball radius {BALL_RADIUS} m (and "
+                             f"at most {MAX_HOOP_SIZE:g} m), got {self.rim_radius}")
         if self.facing is None:
             facing = default_facing(self.center)[0]
         else:
