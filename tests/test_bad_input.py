@@ -68,11 +68,6 @@ def _raises_naming(call, value, name):
     assert len(message) < 600, f"the message is not short: {message[:200]}..."
 
 
-def _cases(slots, values):
-    return [pytest.param(call, value, name, id=f"{label}-{k}") for label, name, call in slots
-            for k, value in enumerate(values)]
-
-
 # -- the argument slots ------------------------------------------------------------------------------------------
 
 #: (label, argument name in the message, call with that argument replaced) for (3,) positions.
@@ -196,38 +191,22 @@ COUNT_SLOTS = [
 ]
 
 
-@pytest.mark.parametrize("call, value, name", _cases(POSITION_SLOTS, BAD_VECTORS + FAR_POSITIONS))
-def test_a_bad_position_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
+#: Each class of bad values with the slots it is tried in.
+CLASSES = {
+    "position": (POSITION_SLOTS, BAD_VECTORS + FAR_POSITIONS),
+    "vector": (VECTOR_SLOTS, BAD_VECTORS),
+    "number": (NUMBER_SLOTS, NOT_NUMBERS + NOT_FINITE),
+    "flag": (FLAG_SLOTS, NOT_FLAGS),
+    "choice": (CHOICE_SLOTS, NOT_CHOICES),
+    "arm": (ARM_SLOTS, NOT_ARMS),
+    "count": (COUNT_SLOTS, NOT_WHOLE + [-1]),
+}
 
 
-@pytest.mark.parametrize("call, value, name", _cases(VECTOR_SLOTS, BAD_VECTORS))
-def test_a_bad_vector_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
-
-
-@pytest.mark.parametrize("call, value, name", _cases(NUMBER_SLOTS, NOT_NUMBERS + NOT_FINITE))
-def test_a_number_that_is_not_real_and_finite_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
-
-
-@pytest.mark.parametrize("call, value, name", _cases(FLAG_SLOTS, NOT_FLAGS))
-def test_a_flag_that_is_not_a_boolean_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
-
-
-@pytest.mark.parametrize("call, value, name", _cases(CHOICE_SLOTS, NOT_CHOICES))
-def test_a_choice_outside_the_names_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
-
-
-@pytest.mark.parametrize("call, value, name", _cases(ARM_SLOTS, NOT_ARMS))
-def test_an_arm_argument_that_is_not_an_arm_is_refused_by_name(call, value, name):
-    _raises_naming(call, value, name)
-
-
-@pytest.mark.parametrize("call, value, name", _cases(COUNT_SLOTS, NOT_WHOLE + [-1]))
-def test_a_count_that_is_not_a_whole_number_in_range_is_refused_by_name(call, value, name):
+@pytest.mark.parametrize("call, value, name", [
+    pytest.param(call, value, name, id=f"{kind}-{label}-{k}") for kind, (slots, values) in CLASSES.items()
+    for label, name, call in slots for k, value in enumerate(values)])
+def test_a_bad_value_is_refused_by_a_value_error_naming_the_argument(call, value, name):
     _raises_naming(call, value, name)
 
 
