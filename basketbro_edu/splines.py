@@ -15,6 +15,9 @@ qddotf)``; ``boundary_matrix`` is that one formula, and both the segments here a
 (``basketbro_edu.tracking``) use it. Every function is vectorised: boundary values of shape (..., J) (J joints,
 any batch of shots in front) broadcast together.
 
+``time_scaled``, ``peak_speed`` and ``min_time_scale`` are the textbook answer to velocity limits: travel the same
+path more slowly (Lynch and Park, ch. 9).
+
 ``task_space_path`` is the alternative the report also tried: a cubic in Cartesian tip space followed by
 velocity-level inverse kinematics, for comparison plots.
 
@@ -170,6 +173,64 @@ def quintic(q0, qdot0, qf, qdotf, T, qddot0=0.0, qddotf=0.0):
     (1.875, 0.0, 0.0)
     """
     return _segment(5, T, q0, qdot0, qddot0, qf, qdotf, qddotf)
+
+
+# -- time scaling ------------------------------------------------------------------------------------
+
+
+def time_scaled(segment, factor):
+    """The same path traversed ``factor`` times slower: q_new(t) = q(t / factor) over ``factor * T`` s.
+
+    Time scaling (Lynch and Park, *Modern Robotics*, ch. 9) keeps the path and changes only how fast it is
+    travelled: with s = t / factor every velocity is divided by ``factor`` and every acceleration by
+    ``factor^2``, so ``c_k -> c_k / factor^k``. A factor above 1 slows the motion down, below 1 speeds it up.
+    The boundary velocities scale too: a segment that must *end* with a given velocity (a throw) does not keep
+    it.
+
+    >>> slow = time_scaled(cubic(0.0, 0.0, 1.0, 0.0, 1.0), 2.0)
+    >>> float(slow.duration), float(slow.position(1.0)), float(slow.velocity(1.0))  # half-way, peak 1.5 / 2
+    (2.0, 0.5, 0.75)
+    """
+    factor = as_scalar(factor, "factor", "time-scaling factor (dimensionless)", positive=True)
+    powers = np.arange(6).reshape((6,) + (1,) * (segment.coefficients.ndim - 1))
+    return Segment(coefficients=segment.coefficients / factor**powers, duration=np.float64(segment.duration * factor),
+                   order=segment.order)
+
+
+def peak_speed(segment):
+    """max over [0, T] of |qdot_i(t)| per joint, exactly: at an end or where the acceleration is zero.
+
+    Returns an array of the segment's batch shape (..., J), in rad/s or m/s.
+
+    >>> float(peak_speed(quintic(0.0, 0.0, 1.0, 0.0, 1.0)))   # the rest-to-rest quintic peaks at 15/8
+    1.875
+    """
+    c = segment.coefficients
+    T = float(segment.duration)
+    flat = c.reshape(6, -1)
+    peaks = np.empty(flat.shape[1])
+    velocity = np.arange(1, 6)[:, None] * flat[1:]  # qdot(t) = sum_k k c_k t^(k-1), lowest power first
+    for j in range(flat.shape[1]):
+        acceleration = np.arange(1, 5) * velocity[1:, j]  # d qdot / dt, lowest power first
+        roots = np.roots(acceleration[::-1]) if np.any(acceleration) else np.empty(0)
+        t = [0.0, T] + [r.real for r in roots if abs(r.imag) < 1e-12 and 0.0 < r.real < T]
+        peaks[j] = np.max(np.abs(np.polynomial.polynomial.polyval(np.array(t), velocity[:, j])))
+    return peaks.reshape(c.shape[1:])
+
+
+def min_time_scale(segment, qdot_max):
+    """The smallest uniform slow-down factor (>= 1) that keeps every |qdot_i| within ``qdot_max_i``.
+
+    Velocities scale as 1 / factor (``time_scaled``), so it is the largest peak-speed ratio
+    ``peak_speed / qdot_max``, or 1 when the segment already fits.
+
+    >>> float(min_time_scale(cubic(0.0, 0.0, 3.0, 0.0, 1.0), 3.0))   # peaks at 4.5 rad/s: 1.5 times slower
+    1.5
+    """
+    qdot_max = _as_state(qdot_max, "qdot_max")
+    if np.any(qdot_max <= 0):
+        raise ValueError(f"qdot_max must be positive speed limits (rad/s or m/s), got {qdot_max}")
+    return max(1.0, float(np.max(peak_speed(segment) / qdot_max)))
 
 
 # -- the task-space alternative --------------------------------------------------------------------------

@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from basketbro_edu.arm import Arm
-from basketbro_edu.splines import boundary_matrix, cubic, quintic, task_space_path
+from basketbro_edu.splines import (boundary_matrix, cubic, min_time_scale, peak_speed, quintic, task_space_path,
+                                   time_scaled)
 
 values = arrays(np.float64, (3, 4), elements=st.floats(-5, 5))
 durations = st.floats(0.05, 5.0)
@@ -87,3 +88,49 @@ def test_task_space_path_reaches_the_goal_with_the_tip_on_the_reference(lock):
 def test_bad_arguments_are_rejected_by_name(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+row = arrays(np.float64, 4, elements=st.floats(-5, 5))
+
+
+@given(row, row, row, row, durations, st.floats(0.2, 5.0), st.sampled_from([cubic, quintic]))
+def test_time_scaling_keeps_the_path_and_divides_the_speeds(q0, v0, qf, vf, T, factor, make):
+    segment = make(q0, v0, qf, vf, T)
+    slow = time_scaled(segment, factor)
+    tau = np.linspace(0.0, T, 7)
+    q, qdot, qddot = segment.evaluate(tau)
+    q_s, qdot_s, qddot_s = slow.evaluate(factor * tau)
+    scale = 1 + np.abs(segment.coefficients).max() * (1 + T) ** 5
+    np.testing.assert_allclose(q_s, q, atol=1e-9 * scale)
+    np.testing.assert_allclose(qdot_s, qdot / factor, atol=1e-9 * scale)
+    np.testing.assert_allclose(qddot_s, qddot / factor**2, atol=1e-9 * scale)
+    assert np.isclose(slow.duration, factor * T)
+
+
+@given(row, row, row, row, durations, st.sampled_from([cubic, quintic]))
+def test_peak_speed_is_the_largest_speed_on_the_segment(q0, v0, qf, vf, T, make):
+    segment = make(q0, v0, qf, vf, T)
+    sampled = np.abs(segment.velocity(np.linspace(0.0, T, 4001))).max(axis=0)
+    peak = peak_speed(segment)
+    scale = 1e-9 * (1 + peak)
+    assert np.all(peak >= sampled - scale)
+    assert np.all(peak <= sampled + 1e-3 * (1 + peak))     # the grid misses the true peak only by a little
+
+
+@given(row, row, row, row, durations, arrays(np.float64, 4, elements=st.floats(0.1, 10.0)))
+def test_the_minimum_time_scale_makes_the_segment_just_fit(q0, v0, qf, vf, T, qdot_max):
+    segment = cubic(q0, v0, qf, vf, T)
+    factor = min_time_scale(segment, qdot_max)
+    ratio = np.max(peak_speed(time_scaled(segment, factor)) / qdot_max)
+    assert factor >= 1.0
+    assert ratio <= 1.0 + 1e-9
+    if factor > 1.0:
+        assert np.isclose(ratio, 1.0)
+
+
+def test_time_scaling_rejects_bad_factors_and_limits():
+    segment = cubic(0.0, 0.0, 1.0, 0.0, 1.0)
+    with pytest.raises(ValueError, match="factor"):
+        time_scaled(segment, 0.0)
+    with pytest.raises(ValueError, match="qdot_max"):
+        min_time_scale(segment, -1.0)
