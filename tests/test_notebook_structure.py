@@ -109,3 +109,32 @@ def test_committed_outputs_are_clean(notebook):
         assert "Traceback" not in text, f"{path.name}: stored traceback {text[:300]}"
         assert " at 0x" not in text, f"{path.name}: stored object address {text[:300]}"
         assert str(NOTEBOOKS_DIR.parent) not in text, f"{path.name}: stored absolute path {text[:300]}"
+
+
+def _numbered(text):
+    """The numbers of the items of a markdown numbered list ("1. ...", "2. ..." at the start of a line)."""
+    return [int(k) for k in re.findall(r"^\s{0,3}(\d+)\.\s", text, flags=re.MULTILINE)]
+
+
+def _try_this_cells(nb):
+    return [k for k, cell in enumerate(nb["cells"])
+            if cell["cell_type"] == "markdown" and re.search(r"^#+\s*Try this", _source(cell), flags=re.MULTILINE)]
+
+
+def test_every_try_this_prompt_has_an_answer(notebook):
+    path, nb = notebook
+    prefix = path.name[:2]
+    for k in _try_this_cells(nb):
+        prompts = _numbered(_source(nb["cells"][k]).split("Try this", 1)[1])
+        assert prompts, f"{path.name}: the 'Try this' cell has no numbered prompts"
+        assert k + 1 < len(nb["cells"]), f"{path.name}: no answers cell after 'Try this'"
+        answers = nb["cells"][k + 1]
+        text = _source(answers)
+        assert answers["cell_type"] == "markdown", f"{path.name}: the cell after 'Try this' must be the answers"
+        assert "answers" in answers["metadata"].get("tags", []), f"{path.name}: the answers cell is not tagged"
+        grading = answers["metadata"].get("nbgrader", {})
+        assert grading.get("solution") is True and grading.get("grade_id") == f"answers_{prefix}", (
+            f"{path.name}: the answers cell needs nbgrader solution metadata with grade_id answers_{prefix}")
+        assert "<details>" in text and "</details>" in text, f"{path.name}: answers must be collapsed in <details>"
+        assert _numbered(text) == prompts, (
+            f"{path.name}: prompts {prompts} but answers {_numbered(text)}: number the answers like the prompts")
