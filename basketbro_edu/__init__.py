@@ -11,6 +11,7 @@ The package is read top to bottom as a pipeline, one module per lesson:
 - ``splines``     cubic and quintic joint-space segments; ``tracking`` the clamped re-spline execution
 - ``planner``     a limit-aware shot planner; ``shot`` the whole throw, simulated
 - ``viz``         plots, the meshcat scene and the widgets; ``cli`` the ``basketbro`` command
+- ``exercises``   the notebooks' checked exercises: ``check("fk", my_fk)`` says what is wrong
 
 Importing the package builds no sympy expression and starts no server: names load on first use.
 """
@@ -50,7 +51,7 @@ def __getattr__(name):
         value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value
         return value
-    if name in ("symbolic", "viz", "splines", "ik", "tracking", "court", "notebook"):
+    if name in ("symbolic", "viz", "splines", "ik", "tracking", "court", "notebook", "exercises"):
         return import_module(f".{name}", __name__)
     raise AttributeError(f"module 'basketbro_edu' has no attribute {name!r}")
 
