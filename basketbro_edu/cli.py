@@ -3,6 +3,7 @@
     basketbro ik X Y Z [--lock-prismatic] [--method newton|dls]
     basketbro shoot [--release X Y Z] [--hoop X Y Z] [--lock-prismatic] [--strategy S] [--out DIR]
     basketbro figures [--out DIR]
+    basketbro exercises --student DIR [--key DIR] [--notebooks DIR]
 
 Bad arguments print a one-line message and exit with code 2; nothing prints a traceback for them. Coordinates
 are finite numbers in metres within 1e6 m of the shoulder (``_checks.MAX_COORDINATE``); negative ones may be
@@ -114,15 +115,31 @@ def _figures(args) -> int:
     return figures.main(["--out", str(args.out)]) or 0
 
 
-def _output_folder(text) -> Path:
+def _exercises(args) -> int:
+    from .exercises.student import write_versions
+
+    if not args.student and not args.key:
+        raise _UsageError("give --student DIR (the student versions) and/or --key DIR (the instructor's key)")
+    source = Path(args.notebooks)
+    if not source.is_dir():
+        raise _UsageError(f"--notebooks must name the folder of the instructor's notebooks, got {args.notebooks!r}")
+    for version, folder in (("student", args.student), ("key", args.key)):
+        if folder:
+            written = write_versions(source, _output_folder(folder, "--" + version), version)
+            what = "student versions" if version == "student" else "instructor's key"
+            print(f"Wrote the {what} of {len(written)} notebooks to {folder}")
+    return 0
+
+
+def _output_folder(text, option="--out") -> Path:
     """The folder ``--out`` names, created if needed; a usage error if it cannot be a writable folder."""
     out = Path(text)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise _UsageError(f"--out must name a folder that can be created, got {text!r} ({error.strerror})") from None
+        raise _UsageError(f"{option} must name a folder that can be created, got {text!r} ({error.strerror})") from None
     if not os.access(out, os.W_OK):
-        raise _UsageError(f"--out must name a writable folder, got {text!r}")
+        raise _UsageError(f"{option} must name a writable folder, got {text!r}")
     return out
 
 
@@ -182,6 +199,14 @@ def build_parser() -> argparse.ArgumentParser:
     figures = commands.add_parser("figures", help="regenerate the figures/ folder")
     figures.add_argument("--out", default="figures")
     figures.set_defaults(run=_figures)
+
+    exercises = commands.add_parser("exercises", help="write the notebooks' student versions (solutions cleared)")
+    exercises.add_argument("--student", metavar="DIR", help="folder for the student versions: solutions replaced "
+                           "by a stub, the 'Try this' answers and every output cleared")
+    exercises.add_argument("--key", metavar="DIR", help="folder for the instructor's key: the answers shown open")
+    exercises.add_argument("--notebooks", metavar="DIR", default="notebooks",
+                           help="the instructor's notebooks (default: notebooks)")
+    exercises.set_defaults(run=_exercises)
     return parser
 
 

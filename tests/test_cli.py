@@ -73,3 +73,18 @@ def test_help_shows_the_default_scene_as_numbers_a_user_would_type(capsys):
         main(["shoot", "--help"])
     out = capsys.readouterr().out
     assert "default: 0.8 0 1.2" in out and "float64" not in out
+
+
+def test_exercises_writes_the_student_versions_and_the_key(tmp_path, capsys):
+    student, key = tmp_path / "student", tmp_path / "key"
+    assert main(["exercises", "--student", str(student), "--key", str(key)]) == 0
+    out = capsys.readouterr().out
+    assert "student versions of 10 notebooks" in out and "instructor's key of 10 notebooks" in out
+    assert len(list(student.glob("*.ipynb"))) == len(list(key.glob("*.ipynb"))) == 10
+    assert 'raise NotImplementedError(\\"your code here\\")' in (student / "01_forward_kinematics.ipynb").read_text()
+
+
+@pytest.mark.parametrize("argv", [["exercises"], ["exercises", "--student", "x", "--notebooks", "no/such/folder"]])
+def test_exercises_without_a_folder_is_a_usage_error(argv, capsys):
+    assert main(argv) == 2
+    assert "Traceback" not in capsys.readouterr().err
