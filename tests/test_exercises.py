@@ -214,3 +214,23 @@ def test_under_nbgrader_the_cell_value_is_the_score(monkeypatch):
     monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
     data, _ = formatter.format(result)
     assert data["text/plain"] == "1"
+
+
+def test_an_answer_that_changes_its_input_cannot_change_the_reference():
+    def sneaky(q):
+        q[:] = 0.0  # the straight arm, whatever q was
+        return np.array([2.0, 0.0, 0.0])
+
+    assert not _check("fk", sneaky).passed
+
+
+def test_an_answer_that_exits_is_a_message():
+    def leaves():
+        raise SystemExit(1)
+
+    result = _check("tip", leaves)
+    assert not result.passed and "SystemExit" in result.messages[0]
+
+
+def test_a_value_function_without_return_is_told_so():
+    assert "return statement" in _check("euler_rate", lambda: None).messages[0]

@@ -97,13 +97,16 @@ def function_name(fn) -> str:
 
 
 def call(fn, *args):
-    """``fn(*args)``, with a student's exception turned into a ``NotYet`` message (never a traceback)."""
+    """``fn(*args)``, with a student's exception turned into a ``NotYet`` message (never a traceback).
+
+    Arrays are passed as copies, so an answer that changes its input in place cannot change the reference's.
+    """
     try:
-        return fn(*args)
+        return fn(*(a.copy() if isinstance(a, np.ndarray) else a for a in args))
     except NotImplementedError as error:
         detail = f"NotImplementedError({str(error)!r})" if str(error) else "NotImplementedError"
         raise NotYet(f"{function_name(fn)} raises {detail}: write your solution in its place") from None
-    except Exception as error:  # a student's bug of any kind becomes a message
+    except (Exception, SystemExit) as error:  # a student's bug of any kind becomes a message (not Ctrl-C)
         shown = ", ".join(describe_input(a) for a in args)
         where = f" for input {shown}" if shown else ""
         hint = ""
@@ -211,6 +214,8 @@ def check_value(marks, value, want, *, what, wrongs=(), rtol=1e-3, atol=0.0, uni
 
     ``wrongs`` is a sequence of (value, hint). Nothing in the message gives the right value away.
     """
+    if value is None:
+        raise NotYet(f"{what} is None: did your function forget its return statement?")
     try:
         number = float(value)
     except (TypeError, ValueError):
