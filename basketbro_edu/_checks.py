@@ -42,6 +42,10 @@ TIME_RANGE = (-1e6, 1e6)
 SPEED_RANGE = (0.0, 1000.0)
 #: Gravitational accelerations, m/s^2 (the Moon 1.6, the Earth 9.81, Jupiter 24.8).
 GRAVITY_RANGE = (0.1, 100.0)
+#: Tip-error tolerances, m, of inverse kinematics (from about float resolution at the arm's 5 m to a metre).
+TOLERANCE_RANGE = (1e-16, 1.0)
+#: Most iterations an inverse-kinematics solve may be given.
+MAX_ITERATIONS = 10_000
 #: Frames per second of an animation.
 FPS_RANGE = (1.0, 240.0)
 #: Times an animation repeats.

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import JOINT_VECTOR, as_batch, as_vector
+from ._checks import JOINT_VECTOR, as_batch, as_flag, as_scalar, as_vector
 
 #: Names of the joints, in the order of q.
 JOINT_NAMES = ("theta_pan", "theta_tilt", "d", "theta_elbow")
@@ -188,7 +188,7 @@ class Arm:
         (array([2.236068, 2.      , 0.      ]), array([1., 0., 0.]))
         """
         J = self.active_jacobian(q)
-        if per_limit:
+        if as_flag(per_limit, "per_limit"):
             J = J * self.qdot_max[self.active]
         U, lengths, _ = np.linalg.svd(J)
         return lengths, U
@@ -196,8 +196,12 @@ class Arm:
     # -- limits ----------------------------------------------------------------------------------------
 
     def within_limits(self, q, tol=0.0):
-        """True where q lies inside [q_min - tol, q_max + tol] joint by joint; (4,) -> bool, (N, 4) -> (N,)."""
+        """True where q lies inside [q_min - tol, q_max + tol] joint by joint; (4,) -> bool, (N, 4) -> (N,).
+
+        ``tol`` is a non-negative margin (rad or m).
+        """
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
+        tol = as_scalar(tol, "tol", "margin (rad or m)", nonnegative=True)
         inside = np.all((Q >= self.q_min - tol) & (Q <= self.q_max + tol), axis=-1)
         return bool(inside[0]) if single else inside
 

@@ -57,7 +57,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import JOINT_VECTOR, as_batch, as_choice, as_scalar, as_vector
+from ._checks import (JOINT_VECTOR, MAX_ITERATIONS, TOLERANCE_RANGE, as_batch, as_choice, as_count, as_flag, as_scalar,
+                      as_vector)
 from .arm import LOWER_ARM, UPPER_ARM
 from .results import IKResult
 
@@ -593,10 +594,9 @@ def _iterate(arm, P, Q, *, lam2, tol, max_iter, restart, secondary=None, record=
 def _options(arm, method, tol, max_iter, start):
     as_choice(method, "method", METHODS)
     as_choice(start, "start", STARTS)
-    tol = as_scalar(tol, "tol", "tolerance in metres", positive=True)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be an integer >= 1, got {max_iter!r}")
-    return (0.0 if method == "newton" else DLS_DAMPING**2), tol, int(max_iter)
+    tol = as_scalar(tol, "tol", "tolerance in metres", low=TOLERANCE_RANGE[0], high=TOLERANCE_RANGE[1])
+    max_iter = as_count(max_iter, "max_iter", "iterations", 1, MAX_ITERATIONS)
+    return (0.0 if method == "newton" else DLS_DAMPING**2), tol, max_iter
 
 
 def _starts(arm, q0, n):
@@ -634,13 +634,14 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
     q0: start configuration (4,), home by default; with ``start="closed_form"`` Newton starts at the
         closed-form solution nearest q0 (d clamped into the reaching interval, then the nearest branch).
     method: "newton" (pseudo-inverse, inverse for the locked arm) or "dls" (damped least squares).
-    tol: tip error in m below which the solve has converged; max_iter: iteration budget (>= 1).
+    tol: tip error in m below which the solve has converged, in [1e-16, 1]; max_iter: iteration budget,
+        a whole number in [1, 10000] (so the work is bounded).
     secondary: None, ``toward_home(arm)``, ``avoid_singularities(arm)`` or any callable q -> (4,) gradient;
         projected into the null space of J. Free arm only: the locked arm has no null space (ValueError).
         The solve then also waits for the null-space step to fall below tol (best effort within max_iter;
         the last ``SETTLE_ITERATIONS`` are plain Newton so the tip settles).
     start: "closed_form" (default) or "q0" (Newton from q0 itself, as in the course report).
-    restart: restart once from the closed form when Newton stalls (see ``_iterate``).
+    restart: True or False: restart once from the closed form when Newton stalls (see ``_iterate``).
 
     ``iterates`` has shape (iterations + 1, 4): the start and every iterate (a restart counts as one).
 
@@ -653,6 +654,7 @@ def solve(arm, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondar
     """
     p = as_vector(p, "p", 3, "target position in metres")
     lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
+    restart = as_flag(restart, "restart")
     if secondary is not None:
         if not callable(secondary):
             raise ValueError(f"secondary must be None or a callable q -> (4,) gradient, got {secondary!r}")
@@ -697,6 +699,7 @@ def solve_many(arm, points, q0=None, *, method="newton", tol=1e-10, max_iter=100
     """
     P, _ = as_batch(points, "points", 3, "target positions in metres")
     lam2, tol, max_iter = _options(arm, method, tol, max_iter, start)
+    restart = as_flag(restart, "restart")
     reach, rho = _reachable_rows(arm, P)
     Q = _start(arm, P, q0, rho, start, reach)[0].copy()
     n = P.shape[0]

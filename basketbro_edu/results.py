@@ -72,6 +72,8 @@ class ShotPlan:
     chosen; otherwise ``reason`` is a sentence a student can act on. ``expected_outcome`` is "made",
     "missed" or "unreachable" and always equals the outcome ``simulate_shot`` produces with the same
     arguments. ``peak_speed_ratio`` (4,) is max_t |qdot_i(t)| / qdot_max_i over the whole planned motion.
+    When nothing is thrown (``expected_outcome == "unreachable"``) ``flight_time`` (s) and ``entry_angle``
+    (rad) are undefined and hold NaN, ``v0`` and ``qdot_rel`` are zero and ``q_rel`` is the home pose.
     """
 
     feasible: bool

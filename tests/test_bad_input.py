@@ -23,12 +23,15 @@ from basketbro_edu import (Arm, Hoop, ballistics, fly, fly_outcomes, make_map, p
 from basketbro_edu import _checks, court, notebook, splines, tracking
 from basketbro_edu.cli import main
 from basketbro_edu.hoop import as_hoop, board_distance, hoops_facing, rim_distance
-from basketbro_edu.viz import plots
+from basketbro_edu.viz import JointSliders, Scene, ShotLab, plots, save_animation
 
 REL, HOOP = court.DEFAULT_RELEASE, court.DEFAULT_HOOP
 ARM = Arm()
 HOOP_OBJECT = Hoop(HOOP)
 NAN, INF = float("nan"), float("inf")
+SCENE = Scene(backend="static")
+RESULT = simulate_shot(ARM, REL, HOOP)
+PATH = [[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]]
 
 # -- the classes of bad values -----------------------------------------------------------------------------------
 
@@ -97,6 +100,17 @@ POSITION_SLOTS = [
     ("simulate_shot.pile", "pile", lambda v: simulate_shot(ARM, REL, HOOP, pile=_given(v))),
     ("make_map.release", "release", lambda v: make_map(ARM, v, [HOOP])),
     ("task_space_path.p_goal", "p_goal", lambda v: splines.task_space_path(ARM, ARM.home, v, [0, 0, 0], 1.0)),
+    ("Scene.release", "release", lambda v: Scene(backend="static", release=_given(v))),
+    ("Scene.set_pile", "pile", lambda v: SCENE.set_pile(v)),
+    ("Scene.set_ball", "position", lambda v: SCENE.set_ball(v)),
+    ("Scene.set_hoop", "hoop", lambda v: SCENE.set_hoop(v)),
+]
+#: Inverse kinematics targets (any finite target is accepted, far ones are "unreachable").
+TARGET_SLOTS = [
+    ("Arm.ik.p", "p", lambda v: ARM.ik(v)),
+    ("Arm.ik_many.points", "p", lambda v: ARM.ik_many(v)),
+    ("Arm.reachable.p", "p", lambda v: ARM.reachable(v)),
+    ("Arm.ik_solutions.p", "p", lambda v: ARM.ik_solutions(v)),
 ]
 #: Velocities and other (3,) vectors that are not positions.
 VECTOR_SLOTS = [
@@ -144,6 +158,12 @@ NUMBER_SLOTS = [
     ("track.rate", "rate", lambda v: tracking.track(ARM, ARM.home, [(10, ARM.home, np.zeros(4))], rate=v)),
     ("plot_workspace.z_top", "z_top", lambda v: plots.plot_workspace(ARM, resolution=3, z_top=_given(v))),
     ("plot_singularity_map.d", "d", lambda v: plots.plot_singularity_map(ARM, d=_given(v), resolution=3)),
+    ("Arm.ik.tol", "tol", lambda v: ARM.ik([1.0, 0.5, 1.2], tol=v)),
+    ("Arm.within_limits.tol", "tol", lambda v: ARM.within_limits(ARM.home, tol=v)),
+    ("Scene.animate.fps", "fps", lambda v: SCENE.animate(RESULT, fps=v)),
+    ("Scene.animate_path.fps", "fps", lambda v: SCENE.animate_path(PATH, fps=v)),
+    ("Scene.set_configuration", "q", lambda v: SCENE.set_configuration([0.0, 0.0, v, 0.0])),
+    ("save_animation.fps", "fps", lambda v: save_animation(RESULT, "unused.html", fps=v)),
 ]
 #: Flags: True or False only.
 FLAG_SLOTS = [
@@ -154,6 +174,12 @@ FLAG_SLOTS = [
     ("manipulability_squared_expr.lock_prismatic", "lock_prismatic",
      lambda v: symbolic.manipulability_squared_expr(v)),
     ("arrival_dot_launch_expr.at_min_speed", "at_min_speed", lambda v: symbolic.arrival_dot_launch_expr(v)),
+    ("Scene.animate.play", "play", lambda v: SCENE.animate(RESULT, play=v)),
+    ("Scene.animate_path.play", "play", lambda v: SCENE.animate_path(PATH, play=v)),
+    ("Scene.show.inline", "inline", lambda v: SCENE.show(inline=v)),
+    ("Arm.ik.restart", "restart", lambda v: ARM.ik([1.0, 0.5, 1.2], restart=v)),
+    ("Arm.ik_many.restart", "restart", lambda v: ARM.ik_many([[1.0, 0.5, 1.2]], restart=v)),
+    ("Arm.velocity_ellipsoid.per_limit", "per_limit", lambda v: ARM.velocity_ellipsoid(ARM.home, per_limit=v)),
 ]
 #: Named choices.
 CHOICE_SLOTS = [
@@ -177,6 +203,10 @@ ARM_SLOTS = [
     ("task_space_path.arm", "arm", lambda v: splines.task_space_path(v, ARM.home, [1.5, 0, 0.5], [0, 0, 0], 1.0)),
     ("plot_singularity_map.arm", "arm", lambda v: plots.plot_singularity_map(v if v is not None else 1)),
     ("plot_workspace.arms", "arms", lambda v: plots.plot_workspace([ARM, v] if v is not None else 1)),
+    ("Scene.arm", "arm", lambda v: Scene(_given(v), backend="static")),
+    ("save_animation.arm", "arm", lambda v: save_animation(RESULT, "unused.html", arm=_given(v))),
+    ("ShotLab.arm", "arm", lambda v: ShotLab(_given(v), backend="static")),
+    ("JointSliders.arm", "arm", lambda v: JointSliders(_given(v), backend="static")),
 ]
 #: Whole numbers (counts, resolutions).
 COUNT_SLOTS = [
@@ -186,14 +216,21 @@ COUNT_SLOTS = [
     ("plot_workspace.resolution", "resolution", lambda v: plots.plot_workspace(ARM, resolution=v)),
     ("plot_singularity_map.resolution", "resolution", lambda v: plots.plot_singularity_map(ARM, resolution=v)),
     ("plot_make_map.max_reasons", "max_reasons", lambda v: plots.plot_make_map(None, max_reasons=v)),
+    ("Arm.ik.max_iter", "max_iter", lambda v: ARM.ik([1.0, 0.5, 1.2], max_iter=v)),
+    ("Arm.ik_many.max_iter", "max_iter", lambda v: ARM.ik_many([[1.0, 0.5, 1.2]], max_iter=v)),
     ("grid.full", "full", lambda v: notebook.grid(v, 3)),
     ("grid.quick", "quick", lambda v: notebook.grid(3, v)),
+    ("Scene.animate.repetitions", "repetitions", lambda v: SCENE.animate(RESULT, repetitions=v)),
+    ("Scene.animate_path.repetitions", "repetitions", lambda v: SCENE.animate_path(PATH, repetitions=v)),
+    ("Scene.show.height", "height", lambda v: SCENE.show(v)),
+    ("Scene.view.height", "height", lambda v: SCENE.view(v)),
 ]
 
 
 #: Each class of bad values with the slots it is tried in.
 CLASSES = {
     "position": (POSITION_SLOTS, BAD_VECTORS + FAR_POSITIONS),
+    "target": (TARGET_SLOTS, BAD_VECTORS),
     "vector": (VECTOR_SLOTS, BAD_VECTORS),
     "number": (NUMBER_SLOTS, NOT_NUMBERS + NOT_FINITE),
     "flag": (FLAG_SLOTS, NOT_FLAGS),
@@ -246,6 +283,13 @@ RANGE_SLOTS = [
     ("plot_workspace.resolution", "resolution", lambda v: plots.plot_workspace(ARM, resolution=v),
      [10**6, 1, 0], 2),
     ("plot_make_map.max_reasons", "max_reasons", lambda v: plots.plot_make_map(None, max_reasons=v), [10**6], None),
+    ("Scene.animate.fps", "fps", lambda v: SCENE.animate(RESULT, fps=v), [1e9, 0.5], 240.0),
+    ("Arm.ik.max_iter", "max_iter", lambda v: ARM.ik([9.0, 0.0, 0.0], max_iter=v), [10**9], 10_000),
+    ("Arm.ik.tol", "tol", lambda v: ARM.ik([1.0, 0.5, 1.2], tol=v), [1e300, 1e-300], 1e-16),
+    ("Scene.animate_path.repetitions", "repetitions", lambda v: SCENE.animate_path(PATH, repetitions=v),
+     [10**9, 0], 1000),
+    ("Scene.animate_path.rows", "q", lambda v: SCENE.animate_path(np.zeros((v, 4))), [0, 10**6], 1),
+    ("Scene.show.height", "height", lambda v: SCENE.show(v), [10**9, 0], 50),
 ]
 
 
@@ -278,6 +322,12 @@ def test_a_flight_started_late_but_in_range_still_goes_in():
     for t0 in (-1e6, 1e6):
         flight = fly(drop, [0.0, 0.0, 0.0], HOOP_OBJECT, t0=t0)
         assert flight.outcome == "made" and flight.t_made - t0 == pytest.approx(math.sqrt(2 / court.G), abs=1e-6)
+
+
+@pytest.mark.parametrize("build", [ShotLab, JointSliders])
+def test_a_panel_refuses_an_unknown_option_by_name(build):
+    with pytest.raises(ValueError, match="^page is not an option of"):
+        build(page=5)
 
 
 def test_a_throw_faster_than_a_flight_is_simulated_is_a_miss_that_says_so():

@@ -16,6 +16,9 @@ port). ``save_animation(result, path)`` writes that page for a ``ShotResult``; i
 from __future__ import annotations
 
 from importlib import import_module
+
+from .._checks import shown as _shown  # a short description of a bad argument for an error message
+
 # Public name -> module that defines it, loaded on first access.
 _EXPORTS = {
     "Scene": "scene",
@@ -56,18 +59,12 @@ def as_hoop(hoop):
     >>> as_hoop([4.5, 0.0, 1.55]).backboard_center.round(4).tolist()
     [4.8796, 0.0, 1.935]
     """
-    from .._checks import as_vector
+    from .._checks import as_position
     from ..hoop import Hoop
 
     if isinstance(hoop, Hoop):
         return hoop
-    return Hoop(as_vector(hoop, "hoop", 3, "rim centre in metres (or a Hoop)"))
-
-
-def _shown(value) -> str:
-    """A short description of a bad argument for an error message (its repr if short, else its type)."""
-    text = repr(value)
-    return text if len(text) <= 60 else f"a {type(value).__name__}"
+    return Hoop(as_position(hoop, "hoop", "rim centre in metres (or a Hoop)"))
 
 
 def as_shot_result(result, name: str = "result"):

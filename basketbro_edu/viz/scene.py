@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import court
-from .._checks import as_scalar, as_vector
+from .._checks import (FPS_RANGE, MAX_COORDINATE, MAX_SAMPLES, REPETITIONS_RANGE, as_arm, as_batch, as_count, as_flag,
+                       as_position, as_scalar, as_vector)
 from ..arm import LOWER_ARM, UPPER_ARM, Arm
 from . import as_hoop, as_shot_result
 from .windows import BACKENDS, StaticWindow, _meshcat, as_page_path, choose_backend, start_live_window, write_page  # noqa: F401
@@ -41,6 +42,14 @@ FLOOR_GREY = 0xB8B8B8
 
 #: Animation frame rate, frames per second (meshcat's default).
 DEFAULT_FPS = 30
+#: Heights (px) of the scene's view in a notebook.
+HEIGHT_RANGE = (50, 4000)
+
+
+def _playback(fps, play, repetitions):
+    """An animation's frame rate (``FPS_RANGE``), play flag and repetitions (``REPETITIONS_RANGE``), checked."""
+    fps = as_scalar(fps, "fps", "frame rate in frames per second", low=FPS_RANGE[0], high=FPS_RANGE[1])
+    return fps, as_flag(play, "play"), as_count(repetitions, "repetitions", "repetitions", *REPETITIONS_RANGE)
 #: Number of nested stages of the telescoping upper arm (each 1 m long, sliding out by d / STAGES).
 STAGES = 3
 
@@ -223,7 +232,7 @@ class Scene:
     """
 
     def __init__(self, arm=None, *, backend="auto", release=None, hoop=None, pile=None):
-        self.arm = Arm() if arm is None else arm
+        self.arm = Arm() if arm is None else as_arm(arm)
         self._view = None
         self.backend = choose_backend(backend)
         m = _meshcat()
@@ -288,12 +297,12 @@ class Scene:
 
     def set_release(self, release):
         """Draw the release marker (green, as in the report) at ``release`` (m)."""
-        self.release = as_vector(release, "release")
+        self.release = as_position(release, "release")
         self._mesh("basketbro/release", self._g.Sphere(0.06), RELEASE_GREEN, translation(self.release), opacity=0.8)
 
     def set_pile(self, pile):
         """Draw the pile of balls around ``pile`` (m), the pick-up point on the floor."""
-        self.pile = as_vector(pile, "pile")
+        self.pile = as_position(pile, "pile")
         self.vis["basketbro/pile"].delete()
         for k, p in enumerate(_pile_positions(self.pile)):
             self._mesh(f"basketbro/pile/ball{k}", self._g.Sphere(court.BALL_RADIUS), BALL_ORANGE, translation(p))
@@ -325,23 +334,25 @@ class Scene:
 
     def set_configuration(self, q):
         """Pose the arm at joint vector q (rad, rad, m, rad)."""
-        q = as_vector(q, "q", 4, "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
+        q = as_vector(q, "q", 4, "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)",
+                      bound=MAX_COORDINATE)
         pose(self.vis, q)
         self.q = q
 
     def set_ball(self, position):
         """Put the ball's centre at ``position`` (m)."""
-        self.vis["basketbro/ball"].set_transform(translation(as_vector(position, "position")))
+        self.vis["basketbro/ball"].set_transform(translation(as_position(position, "position")))
 
     def animate(self, result, *, fps=DEFAULT_FPS, play=True, repetitions=1):
         """Play a ``ShotResult`` at its real time base: frame k shows the state at t[0] + k / fps.
 
         The ball is drawn where the result says (at the pile, held at the tip, flying, stuck in the
         hoop); the arm follows through to home. The scene's release marker, hoop and pile are set from
-        the result's plan first. Anything but a ``ShotResult`` is a ValueError.
+        the result's plan first. Anything but a ``ShotResult`` is a ValueError; ``fps`` lies in [1, 240],
+        ``play`` is True or False, ``repetitions`` a whole number in [1, 1000].
         """
         result = as_shot_result(result)
-        fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
+        fps, play, repetitions = _playback(fps, play, repetitions)
         plan = getattr(result, "plan", None)
         if plan is not None:
             self.set_release(plan.release)
@@ -386,7 +397,8 @@ class Scene:
         """Play a joint path, one frame per row of q (K, 4): Newton iterates, a null-space sweep, a branch tour.
 
         Frame k poses the arm at q[k] (rad, rad, m, rad), ``fps`` frames per second (default 2, slow enough
-        to follow IK iterates one by one); the ball stays where it is. Returns the scene.
+        to follow IK iterates one by one, in [1, 240]); the ball stays where it is. Returns the scene. The
+        path has 1 to 100,000 rows; ``play`` is True or False, ``repetitions`` a whole number in [1, 1000].
 
         >>> scene = Scene(backend="static").animate_path([[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]])
         >>> animation = [c for c in scene.window.commands if c["type"] == "set_animation"][-1]
@@ -397,10 +409,11 @@ class Scene:
         >>> float(positions[-1, 0])   # the elbow sits at 1 + d = 2 m along the upper arm
         2.0
         """
-        from .._checks import as_batch
-
-        Q, _ = as_batch(q, "q", 4, "joint path (K, 4) of (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)")
-        fps = as_scalar(fps, "fps", "frame rate in frames per second", positive=True)
+        Q, _ = as_batch(q, "q", 4, "joint path (K, 4) of (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)",
+                        bound=MAX_COORDINATE)
+        if not 1 <= len(Q) <= MAX_SAMPLES:
+            raise ValueError(f"q must be a joint path (K, 4) with K in [1, {MAX_SAMPLES}] rows, got {len(Q)} rows")
+        fps, play, repetitions = _playback(fps, play, repetitions)
         self.set_configuration(Q[0])
         self._play(Q, {}, fps, play, repetitions)
         return self
@@ -439,6 +452,8 @@ class Scene:
         """
         from IPython.display import HTML, IFrame
 
+        height = as_count(height, "height", "pixels", *HEIGHT_RANGE)
+        inline = as_flag(inline, "inline")
         # Shown as HTML: an IFrame's text/plain repr carries its memory address ("at 0x..."), which a saved
         # notebook must not.
         if self.backend == "live":
@@ -455,7 +470,9 @@ class Scene:
         """The scene as a widget ``height`` px high, to lay out with other widgets (one per scene, made on first use).
 
         Server-less: its ``MeshcatView``. Live: an ``ipywidgets.HTML`` iframe on the viewer's URL.
+        ``height`` is a whole number of pixels in [50, 4000].
         """
+        height = as_count(height, "height", "pixels", *HEIGHT_RANGE)
         if self._view is None:
             if self.backend == "live":
                 import ipywidgets as widgets
@@ -503,10 +520,12 @@ def save_animation(result, path, *, fps=DEFAULT_FPS, arm=None) -> Path:
     The page embeds the viewer and the whole animation (no external URL) and plays from ``file://``.
     It is built by the server-less backend: no process, no socket. ``result`` must be a ``ShotResult``
     and ``path`` a file path (else ValueError); a path that cannot be written raises the ``OSError`` of
-    the cause (e.g. ``PermissionError``), its message naming the path (see ``Scene.save``).
+    the cause (e.g. ``PermissionError``), its message naming the path (see ``Scene.save``). ``arm`` is None or
+    an ``Arm``, ``fps`` in [1, 240].
     """
     result = as_shot_result(result)
     as_page_path(path)
+    _playback(fps, True, 1)
     scene = Scene(arm, backend="static")
     scene.animate(result, fps=fps)
     return scene.save(path)

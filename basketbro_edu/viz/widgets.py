@@ -24,6 +24,7 @@ import html
 import numpy as np
 
 from .. import court
+from .._checks import as_arm
 from ..arm import JOINT_NAMES, JOINT_UNITS, Arm
 from ..strategies import STRATEGIES
 
@@ -80,6 +81,12 @@ def _checkbox(description, value=False):
                             style={"description_width": "initial"}, layout=widgets.Layout(width="auto"))
 
 
+def _no_unknown(unknown, what):
+    """A ValueError naming the first keyword a panel does not take (its options are ``arm`` and ``backend``)."""
+    if unknown:
+        raise ValueError(f"{sorted(unknown)[0]} is not an option of {what}; the options are arm and backend")
+
+
 class _Panel:
     """What the lab and the pendant share: shown by Jupyter as their ``widget``, closed with their scene."""
 
@@ -127,13 +134,14 @@ class ShotLab(_Panel):
         The scene backend, ``"auto"``, ``"live"`` or ``"static"`` (see ``basketbro_edu.viz.windows``).
     """
 
-    def __init__(self, arm=None, *, backend="auto"):
+    def __init__(self, arm=None, *, backend="auto", **unknown):
         import ipywidgets as widgets
 
         from .plots import JointPlot
         from .scene import Scene
 
-        self.base_arm = Arm() if arm is None else arm
+        _no_unknown(unknown, "ShotLab")
+        self.base_arm = Arm() if arm is None else as_arm(arm)
         self.result = None
         self.figure = None
         self.joint_plot = JointPlot()
@@ -311,12 +319,13 @@ class JointSliders(_Panel):
     The prismatic slider is disabled for a locked arm.
     """
 
-    def __init__(self, arm=None, *, backend="auto"):
+    def __init__(self, arm=None, *, backend="auto", **unknown):
         import ipywidgets as widgets
 
         from .scene import Scene
 
-        self.arm = Arm() if arm is None else arm
+        _no_unknown(unknown, "JointSliders")
+        self.arm = Arm() if arm is None else as_arm(arm)
         self.scene = Scene(self.arm, backend=backend)
         self.view = _SceneView(self.scene)
         self.sliders = []
