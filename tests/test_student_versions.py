@@ -117,3 +117,43 @@ def test_nbgrader_writes_the_same_student_code(path):
         else:
             theirs_source = theirs.source
         assert theirs_source == expected
+
+
+def test_nbgrader_generates_and_autogrades_with_partial_credit(tmp_path):
+    """nbgrader's own commands on a two-exercise notebook cut from notebook 01: released, solved, graded."""
+    import subprocess
+    import sys
+
+    from nbgrader.api import Gradebook
+
+    cells = _load(NOTEBOOKS_DIR / "01_forward_kinematics.ipynb")["cells"]
+    wanted = {"fk", "fk_check", "tip", "tip_check"}
+    keep = [c for c in cells if c.get("id") == "exercises-setup"
+            or c.get("metadata", {}).get("nbgrader", {}).get("grade_id") in wanted]
+    assert len(keep) == 5
+    source = dict(_load(NOTEBOOKS_DIR / "01_forward_kinematics.ipynb"), cells=keep)
+    (tmp_path / "source" / "ex").mkdir(parents=True)
+    (tmp_path / "source" / "ex" / "ex.ipynb").write_text(json.dumps(source), encoding="utf-8")
+    (tmp_path / "nbgrader_config.py").write_text(NBGRADER_CONFIG, encoding="utf-8")
+
+    def nbgrader(*args):
+        done = subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=tmp_path, capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+
+    nbgrader("generate_assignment", "ex")
+    released = _load(tmp_path / "release" / "ex" / "ex.ipynb")
+    for cell in released["cells"]:  # the student solves the tip and gets fk wrong: Ry(+tilt), z of the wrong sign
+        text = _source(cell)
+        if "def tip_by_hand" in text:
+            cell["source"] = text.replace(CODE_STUB, "return (1.0, 0.0, 1.0)")
+        elif "def my_fk" in text:
+            cell["source"] = text.replace(CODE_STUB, "return np.array([(1 + d) * np.cos(tilt) + np.cos(tilt + elbow), "
+                                                     "0.0, -(1 + d) * np.sin(tilt) - np.sin(tilt + elbow)])")
+    (tmp_path / "submitted" / "alice" / "ex").mkdir(parents=True)
+    (tmp_path / "submitted" / "alice" / "ex" / "ex.ipynb").write_text(json.dumps(released), encoding="utf-8")
+    nbgrader("autograde", "ex")
+    with Gradebook(f"sqlite:///{tmp_path / 'gradebook.db'}") as gradebook:
+        submission = gradebook.find_submission("ex", "alice")
+        assert (submission.score, submission.max_score) == (EXERCISES["tip"].points,
+                                                            EXERCISES["tip"].points + EXERCISES["fk"].points)
