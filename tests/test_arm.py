@@ -204,7 +204,8 @@ def test_velocity_ellipsoid_holds_the_tip_velocities_of_unit_joint_speed(q, lock
     qdot = rng.normal(size=(200, J.shape[1]))
     qdot /= np.linalg.norm(qdot, axis=1, keepdims=True)
     v = qdot @ J.T
-    big = lengths > 1e-9
+    # Axes shorter than a millionth of the longest are numerically flat: dividing by them would amplify rounding.
+    big = lengths > 1e-6 * lengths[0]
     coords = (v @ axes)[:, big] / lengths[big]
     assert np.all(np.sum(coords**2, axis=1) <= 1.0 + 1e-9)
     reach_major_axis = np.linalg.pinv(J) @ (lengths[0] * axes[:, 0])
