@@ -57,8 +57,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import (JOINT_VECTOR, MAX_ITERATIONS, TOLERANCE_RANGE, as_batch, as_choice, as_count, as_flag, as_scalar,
-                      as_vector)
+from ._checks import (JOINT_VECTOR, MAX_ITERATIONS, TOLERANCE_RANGE, as_arm, as_batch, as_choice, as_count, as_flag,
+                      as_scalar, as_vector)
 from .arm import LOWER_ARM, UPPER_ARM
 from .results import IKResult
 
@@ -734,6 +734,7 @@ def null_space(arm, q):
     >>> null_space(Arm(lock_prismatic=True), [0.0, 0.0, 0.0, 1.0]) is None
     True
     """
+    arm = as_arm(arm)
     Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
     if arm.lock_prismatic:
         return None
@@ -751,6 +752,7 @@ def null_space_projector(arm, q):
     >>> bool(np.allclose(null_space_projector(Arm(lock_prismatic=True), [0.0, -1.0, 0.0, 1.0]), 0.0))
     True
     """
+    arm = as_arm(arm)
     Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
     Ja = arm.active_jacobian(Q)
     projector = np.zeros((Q.shape[0], 4, 4))
@@ -759,19 +761,25 @@ def null_space_projector(arm, q):
     return projector[0] if single else projector
 
 
+#: Largest gain a secondary task accepts (dimensionless, per iteration).
+MAX_GAIN = 10.0
+
+
 def _check_gain(gain):
-    return as_scalar(gain, "gain", "gain (dimensionless, per iteration)", positive=True)
+    return as_scalar(gain, "gain", "gain (dimensionless, per iteration)", positive=True, high=MAX_GAIN)
 
 
 def toward_home(arm, gain=0.5):
     """Secondary task: the gradient of -gain/2 |q - home|^2, i.e. q -> gain (home - q), per joint unit.
 
     In the null space it pulls the solution toward home along the self-motion without moving the tip.
+    ``gain`` is positive, at most ``MAX_GAIN`` (10).
 
     >>> from basketbro_edu import Arm
     >>> toward_home(Arm(), gain=0.5)(np.zeros(4)).round(6) + 0.0
     array([ 0.      , -0.523599,  0.      ,  0.523599])
     """
+    arm = as_arm(arm)
     gain = _check_gain(gain)
     home = arm.home.copy()
 
@@ -789,6 +797,7 @@ def manipulability_gradient(arm, q):
     dr/dtilt = -z, dr/dd = cos t, dr/delbow = -sin(t + e), dS/dd = 2 (a + cos e) + 2 a sin^2 e,
     dS/delbow = -2 a sin e - 4 sin e cos e + 2 a^2 sin e cos e. The tests check it against finite differences.
     """
+    as_arm(arm)
     pan, tilt, d, elbow = as_vector(q, "q", 4, JOINT_VECTOR)
     a = UPPER_ARM + d
     c_e, s_e = np.cos(elbow), np.sin(elbow)
@@ -814,6 +823,7 @@ def avoid_singularities(arm, gain=0.1):
     >>> bool(arm.manipulability(lifted.q) > arm.manipulability(plain.q))
     True
     """
+    arm = as_arm(arm)
     gain = _check_gain(gain)
 
     def gradient(q):

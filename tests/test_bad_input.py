@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from basketbro_edu import (Arm, Hoop, ballistics, fly, fly_outcomes, make_map, plan_shot, simulate_shot,
                            symbolic)
-from basketbro_edu import _checks, court, notebook, splines, tracking
+from basketbro_edu import _checks, court, ik, notebook, splines, tracking
 from basketbro_edu.cli import main
 from basketbro_edu.hoop import as_hoop, board_distance, hoops_facing, rim_distance
 from basketbro_edu.viz import JointSliders, Scene, ShotLab, plots, save_animation
@@ -159,6 +159,7 @@ NUMBER_SLOTS = [
     ("plot_workspace.z_top", "z_top", lambda v: plots.plot_workspace(ARM, resolution=3, z_top=_given(v))),
     ("plot_singularity_map.d", "d", lambda v: plots.plot_singularity_map(ARM, d=_given(v), resolution=3)),
     ("Arm.ik.tol", "tol", lambda v: ARM.ik([1.0, 0.5, 1.2], tol=v)),
+    ("ik.toward_home.gain", "gain", lambda v: ik.toward_home(ARM, gain=v)),
     ("Arm.within_limits.tol", "tol", lambda v: ARM.within_limits(ARM.home, tol=v)),
     ("Scene.animate.fps", "fps", lambda v: SCENE.animate(RESULT, fps=v)),
     ("Scene.animate_path.fps", "fps", lambda v: SCENE.animate_path(PATH, fps=v)),
@@ -203,6 +204,10 @@ ARM_SLOTS = [
     ("task_space_path.arm", "arm", lambda v: splines.task_space_path(v, ARM.home, [1.5, 0, 0.5], [0, 0, 0], 1.0)),
     ("plot_singularity_map.arm", "arm", lambda v: plots.plot_singularity_map(v if v is not None else 1)),
     ("plot_workspace.arms", "arms", lambda v: plots.plot_workspace([ARM, v] if v is not None else 1)),
+    ("ik.null_space.arm", "arm", lambda v: ik.null_space(v, ARM.home)),
+    ("ik.null_space_projector.arm", "arm", lambda v: ik.null_space_projector(v, ARM.home)),
+    ("ik.toward_home.arm", "arm", lambda v: ik.toward_home(v)),
+    ("ik.avoid_singularities.arm", "arm", lambda v: ik.avoid_singularities(v)),
     ("Scene.arm", "arm", lambda v: Scene(_given(v), backend="static")),
     ("save_animation.arm", "arm", lambda v: save_animation(RESULT, "unused.html", arm=_given(v))),
     ("ShotLab.arm", "arm", lambda v: ShotLab(_given(v), backend="static")),
@@ -286,6 +291,7 @@ RANGE_SLOTS = [
     ("Scene.animate.fps", "fps", lambda v: SCENE.animate(RESULT, fps=v), [1e9, 0.5], 240.0),
     ("Arm.ik.max_iter", "max_iter", lambda v: ARM.ik([9.0, 0.0, 0.0], max_iter=v), [10**9], 10_000),
     ("Arm.ik.tol", "tol", lambda v: ARM.ik([1.0, 0.5, 1.2], tol=v), [1e300, 1e-300], 1e-16),
+    ("ik.avoid_singularities.gain", "gain", lambda v: ik.avoid_singularities(ARM, gain=v), [1e300], 10.0),
     ("Scene.animate_path.repetitions", "repetitions", lambda v: SCENE.animate_path(PATH, repetitions=v),
      [10**9, 0], 1000),
     ("Scene.animate_path.rows", "q", lambda v: SCENE.animate_path(np.zeros((v, 4))), [0, 10**6], 1),
