@@ -12,6 +12,8 @@ bad values; every pair is one test case.
 
 import math
 import re
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,6 +34,7 @@ NAN, INF = float("nan"), float("inf")
 SCENE = Scene(backend="static")
 RESULT = simulate_shot(ARM, REL, HOOP)
 PATH = [[0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 1.0, -0.3]]
+PAGE = Path(tempfile.gettempdir()) / "basketbro_bad_input_page.html"  # written only if a bad value were accepted
 
 # -- the classes of bad values -----------------------------------------------------------------------------------
 
@@ -164,7 +167,7 @@ NUMBER_SLOTS = [
     ("Scene.animate.fps", "fps", lambda v: SCENE.animate(RESULT, fps=v)),
     ("Scene.animate_path.fps", "fps", lambda v: SCENE.animate_path(PATH, fps=v)),
     ("Scene.set_configuration", "q", lambda v: SCENE.set_configuration([0.0, 0.0, v, 0.0])),
-    ("save_animation.fps", "fps", lambda v: save_animation(RESULT, "unused.html", fps=v)),
+    ("save_animation.fps", "fps", lambda v: save_animation(RESULT, PAGE, fps=v)),
 ]
 #: Flags: True or False only.
 FLAG_SLOTS = [
@@ -209,7 +212,7 @@ ARM_SLOTS = [
     ("ik.toward_home.arm", "arm", lambda v: ik.toward_home(v)),
     ("ik.avoid_singularities.arm", "arm", lambda v: ik.avoid_singularities(v)),
     ("Scene.arm", "arm", lambda v: Scene(_given(v), backend="static")),
-    ("save_animation.arm", "arm", lambda v: save_animation(RESULT, "unused.html", arm=_given(v))),
+    ("save_animation.arm", "arm", lambda v: save_animation(RESULT, PAGE, arm=_given(v))),
     ("ShotLab.arm", "arm", lambda v: ShotLab(_given(v), backend="static")),
     ("JointSliders.arm", "arm", lambda v: JointSliders(_given(v), backend="static")),
 ]
