@@ -41,6 +41,8 @@ _EXPORTS = {
     "plan_shot": "planner",
     "simulate_shot": "shot",
     "make_map": "shot",
+    "make_window": "shot",
+    "STRATEGIES": "strategies",
 }
 
 __all__ = sorted(_EXPORTS) + ["symbolic", "viz"]

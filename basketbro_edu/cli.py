@@ -77,6 +77,7 @@ def _ik(args) -> int:
 
 def _shoot(args) -> int:
     from .arm import Arm
+    from .planner import margin_sentence
     from .shot import simulate_shot
 
     arm = Arm(lock_prismatic=args.lock_prismatic)
@@ -93,6 +94,7 @@ def _shoot(args) -> int:
         print(f"  q_rel    {_fmt_q(plan.q_rel)}")
         ratios = ", ".join(f"{r:.2f}" for r in plan.peak_speed_ratio)
         print(f"  peak joint speed / limit: {ratios}")
+        print(f"  {margin_sentence(plan)}")
     print(f"  plan: {'feasible' if plan.feasible else 'infeasible'}; expected outcome {plan.expected_outcome}")
     if plan.reason:
         print(f"  reason: {plan.reason}")

@@ -67,7 +67,7 @@ from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM
 from .flight import fly, fly_outcomes
 from .hoop import aim_problems, shot_hoops
 from .results import ShotPlan
-from .strategies import FIXED_FLIGHT_TIME, STRATEGIES
+from .strategies import FIXED_FLIGHT_TIME, LONGEST_FLIGHT, STRATEGIES
 from .tracking import TRACKING_MODES, track
 
 SPLINES = ("cubic", "quintic")
@@ -329,15 +329,6 @@ def release_candidates(arm, release, opts):
     return _newton_release(arm, release, opts.secondary)
 
 
-def _joint_velocities(arm, Q, v0):
-    """Minimum-norm joint velocities J^+ v0: Q (C, 4), v0 (..., 3) -> (..., C, 4) (d stays 0 when locked)."""
-    Ja = arm.active_jacobian(Q)
-    pinv = np.linalg.pinv(Ja)  # (C, k, 3)
-    qdot = np.zeros(v0.shape[:-1] + (len(Q), 4))
-    qdot[..., arm.active] = np.einsum("ckj,...j->...ck", pinv, v0)
-    return qdot
-
-
 def home_distance(arm, Q):
     """How far configurations Q (..., 4) are from home: max_i |q_i - home_i| / (range of joint i)."""
     span = np.where(arm.q_max > arm.q_min, arm.q_max - arm.q_min, 1.0)
@@ -347,9 +338,13 @@ def home_distance(arm, Q):
 @dataclass(frozen=True)
 class Choice:
     """The planner's choice for H hoops from one release (arrays with a leading H axis); internal to the
-    planner (``predict`` turns it into outcomes, ``shot_plan`` into a ``ShotPlan``)."""
+    planner (``predict`` turns it into outcomes, ``shot_plan`` into a ``ShotPlan``). ``speed_range`` (H, 2) and
+    ``angle_range`` (H, 2, rad) are the chosen throw's make margin (``make_margin``), nan where nothing is
+    thrown; ``ideal_made`` (H,) marks the throws whose ideal release the search flew and saw go in, clear of the
+    rim's rod (``make_margin``'s test), so a motion executed without a clamp, releasing that same state, need not
+    be flown again."""
 
-    status: np.ndarray  # "ok", "unreachable" (no throw at all), "limits" (thrown, a limit binds)
+    status: np.ndarray  # "ok", "unreachable" (no throw at all), "limits" (thrown, a limit binds), "rim"
     reason: np.ndarray
     flight_time: np.ndarray
     v0: np.ndarray
@@ -358,6 +353,9 @@ class Choice:
     qdot_rel: np.ndarray
     peak_speed_ratio: np.ndarray
     entry_angle: np.ndarray
+    speed_range: np.ndarray
+    angle_range: np.ndarray
+    ideal_made: np.ndarray = None  # (H,) True where the search flew this very release and it went in cleanly
 
 
 def _fmt(p):
@@ -383,20 +381,262 @@ def _limit_reason(ratio, past):
     if np.any(past > 0):
         j = int(np.argmax(past))
         parts.append(f"the windup or follow-through would pass the position limit of joint {JOINT_NAMES[j]} "
-                     f"(by {past[j]:.2f})")
+                     f"(by {past[j]:.2g})")
     advice = "move the hoop closer or raise the limits" if ratio[k] > 1.0 else "move the release point or the hoop"
     return " and ".join(parts) + ": " + advice
 
 
+# -- the make margin: how much error the ideal ball tolerates ----------------------------------------------------
+
+#: The make margin's search brackets: release-speed scales in [1 - SPEED_BRACKET, 1 + SPEED_BRACKET], launch-angle
+#: errors within +-ANGLE_BRACKET rad; bisection steps.
+SPEED_BRACKET = 0.25
+ANGLE_BRACKET = float(np.radians(15.0))
+_BISECTIONS = 13
+#: The launch-angle error, either way, a throw must tolerate to be ranked by its speed margin first, rad: about a
+#: practised shooter's (Hamilton and Reinschmidt 1997).
+ANGLE_TOLERANCE = float(np.radians(1.0))
+
+
+def _goes_in(d_h, dz, v_h, v_z, ring, contact):
+    """The make margin's test (``make_margin``) for a ball leaving with horizontal speed ``v_h`` (along the
+    direction of the hoop, ``d_h`` m away horizontally, ``dz`` m above) and vertical speed ``v_z``; array-wise."""
+    g = court.G
+    disc = v_z * v_z - 2.0 * g * dz
+    root = np.sqrt(np.maximum(disc, 0.0))  # the vertical speed at either crossing of the rim plane
+    # 1 / sin(entry angle), the ball's speed over its vertical speed there (huge when it never gets there)
+    slant = np.hypot(v_h, root) / np.maximum(root, 1e-300)
+    offset = v_h * (v_z + root) / g - d_h  # where it comes down through the plane, past (+) the centre
+    ok = (disc > 0) & (np.abs(offset) < ring - contact * slant)
+    # a ball released below the rim crosses the plane on the way up first: in front of the rim, clear of it
+    rising = v_h * (v_z - root) / g - d_h
+    return ok & ((dz <= 0) | (rising < -(ring + contact * slant)))
+
+
+def clears_rim(release, hoop, velocities):
+    """Whether balls from ``release`` (3,) with ``velocities`` (..., 3) go in by ``make_margin``'s test at the Hoop
+    ``hoop``: down through the rim plane, clear of the rod front and back (and up in front of it)."""
+    d = hoop.center - release
+    d_h = np.hypot(d[0], d[1])
+    unit = d[:2] / d_h if d_h > 0 else np.array([1.0, 0.0])
+    v = np.asarray(velocities, float)
+    # off the throw's vertical plane, the sideways offset at the rim plane must fit too: this test is for the plane
+    return _goes_in(d_h, d[2], v[..., :2] @ unit, v[..., 2], hoop.ring_radius, hoop.contact_distance)
+
+
+def _ranges(test, far):
+    """Bisection, for every throw at once, for the ends of the runs of ``test(x)`` True from x = 0 toward ``far``
+    (each row of ``far`` one direction); test(0) is True where it matters."""
+    ok_far = test(far)
+    a, b = np.zeros_like(far), far
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (a + b)
+        good = test(mid)
+        a, b = np.where(good, mid, a), np.where(good, b, mid)
+    return np.where(ok_far, far, a)
+
+
+def make_margin(release, centres, v0, ring, contact, *, ranges=True):
+    """The make margin of throws from ``release`` (3,) with velocities ``v0`` (..., 3) at rims ``centres``
+    (..., 3) of ring radius ``ring`` and contact distance ``contact`` (m, ``Hoop.ring_radius``,
+    ``Hoop.contact_distance``).
+
+    Returns ``(criterion, speed_range, angle_range)``: the release-speed scales (..., 2) and launch-angle errors
+    (..., 2, rad) over which the ball still goes in, and the planner's ``criterion`` (...), larger is better.
+
+    "Goes in", for the margin: the parabola is solved exactly for where it comes down through the rim plane,
+    and there the ball, continuing straight at that crossing's entry angle beta, clears the rim's rod front and
+    back: its offset delta from the centre along the throw is less than the window w = ``ring - contact /
+    sin(beta)`` (a ball released below the rim must also pass up in front of the rim, clear of it). Both errors
+    keep the ball in the throw's vertical plane. The ranges are found by bisection, up to the brackets
+    ``1 +- SPEED_BRACKET`` and ``+-ANGLE_BRACKET``; they are nan for a throw that does not pass the test itself
+    (an entry flatter than ``Hoop.clean_entry_angle``, w <= 0). ``ranges=False`` skips them (nan).
+
+    The criterion is their first-order estimate, in closed form: the speed margin m_k = w / |d delta / d k| (k the
+    speed scale) for a throw whose angle margin w / |d delta / d phi| is at least ``ANGLE_TOLERANCE``, m_k - 0.5
+    for one whose is not (a lob can be forgiving in speed and not in angle), and -1 + (sin(beta) - contact /
+    ring) / 2 for one that does not pass the test (steeper is closer). With v_h, v_z the release velocity's
+    horizontal and vertical parts, t_d the time it comes down through the rim plane and u its vertical speed
+    there: d delta / d k = v_h t_d (1 + v_z / u) and d delta / d phi = v_h^2 (1 + v_z / u) / g - v_z t_d. So the
+    planner prefers the widest speed margin among the throws that tolerate a degree of launch-angle error, then
+    the widest speed margin, then the steepest entry.
+
+    >>> from basketbro_edu.hoop import Hoop
+    >>> hoop, t = Hoop(court.DEFAULT_HOOP), 1.0
+    >>> v0 = (hoop.center - court.DEFAULT_RELEASE) / t + [0.0, 0.0, 0.5 * court.G * t]
+    >>> criterion, speeds, angles = make_margin(court.DEFAULT_RELEASE, hoop.center, v0, hoop.ring_radius,
+    ...                                         hoop.contact_distance)
+    >>> speeds.round(4).tolist(), np.degrees(angles).round(2).tolist(), round(float(criterion), 4)
+    ([0.9911, 1.0089], [-1.91, 1.73], 0.0089)
+    """
+    release = np.asarray(release, float)
+    d = np.asarray(centres, float) - release
+    v0 = np.asarray(v0, float)
+    d, v0 = np.broadcast_arrays(d, v0)
+    d_h = np.hypot(d[..., 0], d[..., 1])
+    unit = np.where(d_h[..., None] > 0, d[..., :2] / np.where(d_h > 0, d_h, 1.0)[..., None], [1.0, 0.0])
+    v_h = np.sum(v0[..., :2] * unit, axis=-1)
+    v_z, dz = v0[..., 2], d[..., 2]
+    ring, contact = np.broadcast_to(ring, dz.shape), np.broadcast_to(contact, dz.shape)
+    good = _goes_in(d_h, dz, v_h, v_z, ring, contact)
+    g = court.G
+    u = np.sqrt(np.maximum(v_z * v_z - 2.0 * g * dz, 0.0))
+    steep = u / np.where(np.hypot(v_h, u) > 0, np.hypot(v_h, u), 1.0)
+    safe_u = np.maximum(u, 1e-300)
+    t_d = (v_z + u) / g
+    window = ring - contact / np.maximum(steep, 1e-300)
+    along = 1.0 + v_z / safe_u
+    m_k = window / np.maximum(np.abs(v_h * t_d * along), 1e-300)
+    m_phi = window / np.maximum(np.abs(v_h * v_h * along / g - v_z * t_d), 1e-300)
+    criterion = np.where(m_phi >= ANGLE_TOLERANCE, m_k, m_k - 0.5)
+    criterion = np.where(good, np.minimum(criterion, SPEED_BRACKET), -1.0 + 0.5 * (steep - contact / ring))
+    speed_range = np.full(dz.shape + (2,), np.nan)
+    angle_range = np.full(dz.shape + (2,), np.nan)
+    if ranges:
+        def varied(x):  # rows: speed scale - 1 down, up; launch-angle error down, up (rad)
+            k, phi = 1.0 + x[:2], x[2:]
+            c, s = np.cos(phi), np.sin(phi)
+            return _goes_in(d_h, dz, np.concatenate([k * v_h, c * v_h - s * v_z]),
+                            np.concatenate([k * v_z, s * v_h + c * v_z]), ring, contact)
+
+        brackets = np.array([-SPEED_BRACKET, SPEED_BRACKET, -ANGLE_BRACKET, ANGLE_BRACKET])
+        ends = _ranges(varied, np.broadcast_to(brackets.reshape((4,) + (1,) * dz.ndim), (4,) + dz.shape))
+        speed_range = np.where(good[..., None], np.stack([1.0 + ends[0], 1.0 + ends[1]], -1), np.nan)
+        angle_range = np.where(good[..., None], np.stack([ends[2], ends[3]], -1), np.nan)
+    return criterion, speed_range, angle_range
+
+
+# -- searching the candidates ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Releases:
+    """The release configurations a search tries, with what it reuses for every hoop and flight time: ``Q``
+    (C, 4), ``plain`` (C,) True for those released with the minimum-norm qdot, the pseudo-inverses of their
+    active Jacobians (C, k, 3) and their unit null vectors ``n`` (C, 4) (None for the locked arm)."""
+
+    Q: np.ndarray
+    plain: np.ndarray
+    pinv: np.ndarray
+    n: np.ndarray
+
+
+def _releases(arm, Q, plain):
+    n = None if arm.lock_prismatic else ik.null_space(arm, Q)
+    return _Releases(Q, plain, np.linalg.pinv(arm.active_jacobian(Q)), n)
+
+
+def _evaluate(arm, opts, q_pile, R, release, centres, T):
+    """Release velocities v0 (H, F, 3), joint velocities (H, F, C, 4) and the motion's peak speed ratios and
+    position excesses (H, F, C, 4) for hoops ``centres`` (H, 3), flight times ``T`` (H, F) and the release
+    configurations of ``R`` (``_Releases``)."""
+    strategy = opts.plan
+    Q, plain = R.Q, R.plain
+    v0 = (centres - release)[:, None, :] / T[..., None]
+    v0[..., 2] += 0.5 * court.G * T  # ballistics.release_velocity, equation (1), for every (hoop, time)
+    qdot = np.zeros(v0.shape[:-1] + (len(Q), 4))  # J^+ v0, the minimum-norm joint velocities (d stays 0 locked)
+    qdot[..., arm.active] = np.einsum("ckj,...j->...ck", R.pinv, v0)
+    if not arm.lock_prismatic:
+        n = R.n
+        if strategy.null_space == "optimal":
+            s = null_space_speed(qdot, n, arm.qdot_max)
+            s_lo, s_hi = _null_space_interval(arm, opts, Q, qdot, n)
+            s = np.where(s_lo <= s_hi, np.clip(s, s_lo, s_hi), s)  # convex: the clip is the constrained optimum
+        elif opts.secondary == "home":
+            s = np.broadcast_to(HOME_GAIN * np.einsum("ck,ck->c", arm.home - Q, n), qdot.shape[:-1])
+        else:
+            s = np.zeros(qdot.shape[:-1])
+        qdot = qdot + np.where(plain, 0.0, s)[..., None] * n
+    ratio, past = motion_check(arm, opts, q_pile, Q, qdot)
+    return v0, qdot, ratio, past
+
+
+#: Flight times the "make_margin" search evaluates per round (in order of margin), the finer sweep it falls back
+#: to for hoops the first pass finds no throw for, and how many flat (rim-touching) flight times within the limits
+#: it then flies per hoop, steepest first, for a rattle that still goes in.
+ROUND = 2
+FINE_SAMPLES = 160
+RATTLES = 24
+#: Hoops whose every candidate on the first pass needs more than ``NEAR_LIMITS`` times a speed limit or passes a
+#: position limit by more than ``NEAR_POSITION`` (rad or m, summed over the joints) are not searched again: between
+#: neighbouring flight times of the first pass the joint speeds change by far less.
+NEAR_LIMITS = 1.1
+NEAR_POSITION = 0.2
+#: A ``make_margin`` criterion above this passes its clean test (the ideal ball clears the rim's rod).
+_CLEAN = -0.5
+
+
+def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=False):
+    """The "make_margin" search over flight times T (H, F), in order of margin: the first flight time (per hoop)
+    with a candidate within the limits whose ideal ball goes in (``flight.fly_outcomes``). Flight times whose
+    ideal ball does not clear the rim's rod (``make_margin``'s test) are flown only with ``rattles``, the
+    ``RATTLES`` steepest within the limits. Returns (found (H,), f (H,), c (H,), v0 (H, 3), qdot (H, 4), ratio
+    (H, 4), margin (H, F)) for the found ones."""
+    ring = np.array([h.ring_radius for h in hoops])
+    contact = np.array([h.contact_distance for h in hoops])
+    v_all = (centres - release)[:, None, :] / T[..., None]
+    v_all[..., 2] += 0.5 * court.G * T
+    margin = make_margin(release, centres[:, None], v_all, ring[:, None], contact[:, None], ranges=False)[0]
+    order = np.argsort(-margin, axis=1, kind="stable")
+    found = np.zeros(H, bool)
+    f_best, c_best = np.zeros(H, int), np.zeros(H, int)
+    v_best, qdot_best, ratio_best = np.zeros((H, 3)), np.zeros((H, 4)), np.zeros((H, 4))
+    F = T.shape[1]
+    # a ball whose bottom would start below the floor cannot fly (``predict`` says so)
+    airborne = release[2] >= np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS
+    # a few flight times at a time, best first: most hoops end in the first round
+    for start, stop in ((0, F),) if rattles else ((k, k + ROUND) for k in range(0, F, ROUND)):
+        rows = np.flatnonzero(~found & airborne
+                              & (margin[np.arange(H), order[:, start]] > (-np.inf if rattles else _CLEAN)))
+        if not len(rows):
+            break
+        cols = order[rows, start:stop]
+        v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], T[rows[:, None], cols])
+        within = (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)  # (R, B, C)
+        within &= (np.linalg.norm(v0, axis=-1) <= SPEED_RANGE[1])[..., None]  # a flight simulates no faster
+        fly_it = within.any(-1) & (margin[rows[:, None], cols] > _CLEAN)
+        if rattles:  # and the steepest flat ones within the limits
+            flat = within.any(-1) & ~fly_it
+            fly_it |= flat & (np.cumsum(flat, axis=1) <= RATTLES)
+        # fly each hoop's next candidate in margin order until one goes in (usually the first does)
+        while fly_it.any():
+            i = np.flatnonzero(fly_it.any(1))
+            j = np.argmax(fly_it[i], axis=1)
+            fly_it[i, j] = False
+            made = fly_outcomes(np.broadcast_to(release, (len(i), 3)), v0[i, j], [hoops[rows[k]] for k in i])[0]
+            for k, jj in zip(i[made], j[made]):
+                h = rows[k]
+                c = int(np.argmin(np.where(within[k, jj], score(ratio[k, jj]), np.inf)))
+                found[h], f_best[h], c_best[h] = True, cols[k, jj], c
+                v_best[h], qdot_best[h], ratio_best[h] = v0[k, jj], qdot[k, jj, c], ratio[k, jj, c]
+                fly_it[k] = False
+    return found, f_best, c_best, v_best, qdot_best, ratio_best, margin
+
+
+def _clean_choice(found, f, margin):
+    """Found throws whose ideal ball passes ``make_margin``'s clean test (H,)."""
+    return found & (margin[np.arange(len(found)), f] > _CLEAN)
+
+
 def choose(arm, release, hoops, opts):
-    """Choose the release state for every Hoop of ``hoops`` (a list of H) from one release point; ``Choice``."""
+    """Choose the release state for every Hoop of ``hoops`` (a list of H) from one release point; ``Choice``.
+
+    Strategies ranked by "peak_speed" keep the candidate within the limits with the lowest peak joint-speed
+    ratio (with ``secondary="home"`` and the null space: the one nearest home). "make_margin" (the "planned"
+    strategy) lets the flight decide: its flight times are tried in order of their make margin
+    (``make_margin``), and the first with a candidate within the limits whose ideal ball goes in
+    (``flight.fly_outcomes``, exact) is kept, with that candidate's lowest peak ratio (or nearest home); hoops
+    without one are searched again on ``FINE_SAMPLES`` flight times, and only then declared infeasible, with the
+    reason that binds.
+    """
     centres = np.array([h.center for h in hoops]).reshape(-1, 3)
     entry_bound = np.array([h.clean_entry_angle for h in hoops])
     H = len(hoops)
     status = np.full(H, "ok", dtype=object)
     reason = np.full(H, "", dtype=object)
     blank = dict(flight_time=np.full(H, np.nan), v0=np.zeros((H, 3)), q_rel=np.tile(arm.home, (H, 1)),
-                 qdot_rel=np.zeros((H, 4)), peak_speed_ratio=np.zeros((H, 4)), entry_angle=np.full(H, np.nan))
+                 qdot_rel=np.zeros((H, 4)), peak_speed_ratio=np.zeros((H, 4)), entry_angle=np.full(H, np.nan),
+                 speed_range=np.full((H, 2), np.nan), angle_range=np.full((H, 2), np.nan), ideal_made=np.zeros(H, bool))
 
     def nothing(why, q_pile=None):
         status[:] = "unreachable"
@@ -409,53 +649,135 @@ def choose(arm, release, hoops, opts):
     if q_pile is None:
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
     Q = release_candidates(arm, release, opts)
+    plain = np.zeros(len(Q), bool)
+    strategy = opts.plan
+    if strategy.criterion == "make_margin" and len(Q):
+        # the report's release (Newton from home, minimum-norm qdot) is a candidate too, so the search never
+        # misses a throw the "fixed" strategy would make
+        newton = _newton_release(arm, release, None if arm.lock_prismatic else opts.secondary)
+        Q = np.concatenate([Q, newton, newton])
+        plain = np.r_[plain, np.zeros(len(newton), bool), np.ones(len(newton), bool)]
     if len(Q) == 0:
         return nothing(f"release {_fmt(release)} is a singular configuration of the arm (the tip cannot move in "
                        f"every direction there): move it a little", q_pile)
-    strategy = opts.plan
-    T, clean = strategy.flight_times(release, centres, entry_bound, opts)  # (H, F)
-    d = centres - release
-    v0 = d[:, None, :] / T[..., None]
-    v0[..., 2] += 0.5 * court.G * T  # ballistics.release_velocity, equation (1), for every (hoop, time)
-    qdot = _joint_velocities(arm, Q, v0)  # (H, F, C, 4)
-    if not arm.lock_prismatic:
-        n = ik.null_space(arm, Q)  # (C, 4)
-        if strategy.null_space == "optimal":
-            s = null_space_speed(qdot, n, arm.qdot_max)
-            s_lo, s_hi = _null_space_interval(arm, opts, Q, qdot, n)
-            s = np.where(s_lo <= s_hi, np.clip(s, s_lo, s_hi), s)  # convex: the clip is the constrained optimum
-        elif opts.secondary == "home":
-            s = np.broadcast_to(HOME_GAIN * np.einsum("ck,ck->c", arm.home - Q, n), qdot.shape[:-1])
-        else:
-            s = np.zeros(qdot.shape[:-1])
-        qdot = qdot + s[..., None] * n
-    ratio, past = motion_check(arm, opts, q_pile, Q, qdot)  # (H, F, C, 4)
-    peak = ratio.max(-1)
-    within = (peak <= 1.0) & np.all(past == 0, axis=-1)
+    R = _releases(arm, Q, plain)
     if opts.secondary == "home" and strategy.null_space == "optimal":
-        criterion = np.broadcast_to(home_distance(arm, Q), peak.shape)
+        nearness = home_distance(arm, Q)
+
+        def score(ratio):
+            return np.broadcast_to(nearness, ratio.shape[:-1])
     else:
-        criterion = peak
-    # Feasible candidates by the criterion; if none, the one nearest the limits (position first, then speed).
-    miss = np.where(within, criterion, np.inf)
-    fallback = np.maximum(peak, 1.0) + 1e3 * np.sum(past, axis=-1)
-    flat_best = np.where(np.isfinite(miss.reshape(H, -1).min(1)), np.argmin(miss.reshape(H, -1), 1),
-                         np.argmin(fallback.reshape(H, -1), 1))
-    f, c = np.unravel_index(flat_best, peak.shape[1:])
+        def score(ratio):
+            return ratio.max(-1)
+
+    T, clean = strategy.flight_times(release, centres, entry_bound, opts)  # (H, F)
     rows = np.arange(H)
-    chosen_ratio, chosen_past = ratio[rows, f, c], past[rows, f, c]
-    ok = within[rows, f, c]
-    status[~ok] = "limits"
-    for h in np.flatnonzero(~ok):
-        reason[h] = _limit_reason(chosen_ratio[h], chosen_past[h])
-    for h in np.flatnonzero(~clean):
-        reason[h] = ("no clean entry possible (the ball would come in flatter than "
-                     f"{np.degrees(ballistics.CLEAN_ENTRY_ANGLE):.1f} deg at every flight time): raise the release "
-                     "or move the hoop") + ("; " + reason[h] if reason[h] else "")
-    t = T[rows, f]
-    entry = ballistics.entry_angle(np.broadcast_to(release, (H, 3)), centres, t)
-    return Choice(status, reason, t, v0[rows, f], q_pile, Q[c], qdot[rows, f, c], chosen_ratio,
-                  np.asarray(entry, float).reshape(H))
+    if strategy.criterion == "make_margin":
+        found, f, c, v0, qdot, ratio, margin = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
+        ideal_made = _clean_choice(found, f, margin)
+        t = T[rows, f]
+        lost = np.flatnonzero(~found)
+        if len(lost):
+            # Hoops the first pass found no throw for: how near the limits do they come on its flight times?
+            _, _, ratio_l, past_l = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
+            close = (ratio_l.max(-1) <= NEAR_LIMITS) & (np.sum(past_l, axis=-1) <= NEAR_POSITION)
+            near, far = lost[close.any(axis=(1, 2))], lost[~close.any(axis=(1, 2))]
+            if len(near):
+                fine, _ = strategy.flight_times(release, centres[near], entry_bound[near], opts, samples=FINE_SAMPLES)
+                again = _search(arm, opts, q_pile, R, release, [hoops[i] for i in near], centres[near], fine,
+                                len(near), score, rattles=True)
+                for k, h in enumerate(near):
+                    if again[0][k]:
+                        found[h], t[h], c[h] = True, fine[k, again[1][k]], again[2][k]
+                        v0[h], qdot[h], ratio[h] = again[3][k], again[4][k], again[5][k]
+                unfound = ~again[0]
+                if unfound.any():
+                    _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound], fine[unfound],
+                             again[6][unfound], status, reason, t, c, v0, qdot, ratio)
+            if len(far):
+                _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
+                         reason, t, c, v0, qdot, ratio)
+        Qc = Q[c]
+    else:
+        v0_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres, T)
+        peak = ratio_all.max(-1)
+        within = (peak <= 1.0) & np.all(past_all == 0, axis=-1)
+        # Feasible candidates by the criterion; if none, the one nearest the limits (position first, then speed).
+        miss = np.where(within, score(ratio_all), np.inf)
+        fallback = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
+        flat_best = np.where(np.isfinite(miss.reshape(H, -1).min(1)), np.argmin(miss.reshape(H, -1), 1),
+                             np.argmin(fallback.reshape(H, -1), 1))
+        f, c = np.unravel_index(flat_best, peak.shape[1:])
+        ratio, past = ratio_all[rows, f, c], past_all[rows, f, c]
+        ok = within[rows, f, c]
+        status[~ok] = "limits"
+        for h in np.flatnonzero(~ok):
+            reason[h] = _limit_reason(ratio[h], past[h])
+        for h in np.flatnonzero(~clean):
+            reason[h] = (f"no clean entry possible within the longest flight ({LONGEST_FLIGHT:g} s)") + (
+                "; " + reason[h] if reason[h] else "")
+        t, v0, qdot, Qc = T[rows, f], v0_all[rows, f], qdot_all[rows, f, c], Q[c]
+    entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (H, 3)), centres, t), float).reshape(H)
+    ring = np.array([h.ring_radius for h in hoops])
+    contact = np.array([h.contact_distance for h in hoops])
+    _, speed_range, angle_range = make_margin(release, centres, v0, ring, contact)
+    return Choice(status, reason, t, v0, q_pile, Qc, qdot, ratio, entry, speed_range, angle_range,
+                  ideal_made if strategy.criterion == "make_margin" else np.zeros(H, bool))
+
+
+def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margin, status, reason, t, c, v0, qdot,
+             ratio):
+    """For hoops ``left`` with no throw that both stays within the limits and goes in (searched over flight times
+    T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place."""
+    v_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
+    peak = ratio_all.max(-1)
+    within = (peak <= 1.0) & np.all(past_all == 0, axis=-1)  # (L, F, C)
+    entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (T.size, 3)),
+                                              np.repeat(centres[left], T.shape[1], axis=0), T.ravel())).reshape(T.shape)
+    nearest = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
+    for k, h in enumerate(left):
+        clean = margin[k] > _CLEAN  # flight times whose ideal ball clears the rim
+        if release[2] < court.FLOOR_Z + court.BALL_RADIUS:  # no ball can leave: ``predict`` says why
+            f, ci = np.unravel_index(np.argmin(nearest[k]), nearest[k].shape)
+            if not within[k, f, ci]:
+                status[h], reason[h] = "limits", _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+            t[h], c[h] = T[k, f], ci
+            v0[h], qdot[h], ratio[h] = v_all[k, f], qdot_all[k, f, ci], ratio_all[k, f, ci]
+            continue
+        span = f"{T[k].min():.2f} to {T[k].max():.2f} s"
+        if within[k].any():
+            # the limits allow throws, none goes in: execute the steepest-entering one
+            f = int(np.argmax(np.where(within[k].any(-1), margin[k], -np.inf)))
+            ci = int(np.argmin(np.where(within[k, f], peak[k, f], np.inf)))
+            allowed = entry[k][within[k].any(-1)]
+            status[h] = "rim"
+            if np.all(allowed < entry_bound[h]):
+                reason[h] = (f"no clean entry possible within the limits: every throw they allow comes in flatter "
+                             f"than the rim's {np.degrees(entry_bound[h]):.1f} deg (at most "
+                             f"{np.degrees(allowed.max()):.1f} deg) and none of them goes in")
+            else:
+                reason[h] = ("the rim is in the way at every flight time the limits allow (the ball meets the rim "
+                             "or the backboard, or comes up through the ring)")
+            if clean.any():
+                # execute the clean throw nearest the limits: clamped a little, it may still go in
+                g = np.flatnonzero(clean)
+                best = np.unravel_index(np.argmin(nearest[k, g]), nearest[k, g].shape)
+                f, ci = g[best[0]], best[1]
+                status[h] = "limits"
+                reason[h] += "; a clean throw " + _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+            else:
+                reason[h] += ": move the hoop or the release point"
+        else:
+            pool = np.flatnonzero(clean) if clean.any() else np.arange(T.shape[1])
+            best = np.unravel_index(np.argmin(nearest[k, pool]), nearest[k, pool].shape)
+            f, ci = pool[best[0]], best[1]
+            status[h] = "limits"
+            reason[h] = _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+            if not clean.any():
+                reason[h] = (f"the rim is in the way at every flight time from {span}; and every throw "
+                             + reason[h])
+        t[h], c[h] = T[k, f], ci
+        v0[h], qdot[h], ratio[h] = v_all[k, f], qdot_all[k, f, ci], ratio_all[k, f, ci]
 
 
 # -- predicting the outcome: the motion through the tracker, the ball through the flight ------------------------
@@ -548,8 +870,14 @@ def predict(arm, release, hoops, opts, *, record=False):
         t_release = tracked.t[tracked.segment_ends[RELEASE_SEGMENT]]
         flight = fly(position[0], velocity[0], hoops[0], t0=t_release, rate=opts.rate)
         made[0] = flight.made
-    elif thrown.any():
-        made[thrown] = fly_outcomes(position[thrown], velocity[thrown], [h for h, f in zip(hoops, thrown) if f])[0]
+    else:
+        # a release the search already flew (executed exactly: no clamp, the same state to rounding) went in
+        same = (choice.ideal_made & ~tracked.saturated_in_segment.any(axis=(1, 2))
+                & (np.abs(velocity - choice.v0).max(-1) < 1e-9) & (np.abs(position - release).max(-1) < 1e-9))
+        made[same & thrown] = True
+        ask = thrown & ~same
+        if ask.any():
+            made[ask] = fly_outcomes(position[ask], velocity[ask], [h for h, a in zip(hoops, ask) if a])[0]
     outcome, feasible, reason = _outcome_reasons(choice, tracked, picked_up, flies, made, opts)
     for h in np.flatnonzero(too_fast):  # missed: the flight is not simulated
         reason[h] = (f"the ball would leave at {np.linalg.norm(velocity[h]):.4g} m/s, faster than the "
@@ -558,17 +886,59 @@ def predict(arm, release, hoops, opts, *, record=False):
     return Prediction(choice, tracked, position, velocity, picked_up, thrown, outcome, feasible, reason, flight)
 
 
+def rim_clearance(release, v0, hoop, t_flight):
+    """The least distance (m) between the ball's surface and the rim's rod along the parabola from ``release``
+    with ``v0`` (3,), over the flight time ``t_flight`` s and the quarter second after (the back of the rim):
+    negative where the ideal ball would touch it. Sampled every 5 ms, then every 0.05 ms around the closest."""
+    def gap(times):
+        path = release + v0 * times[:, None]
+        path[:, 2] -= 0.5 * court.G * times**2
+        above = path[:, 2] >= hoop.floor_z + court.BALL_RADIUS
+        return np.where(above, hoop.rim_distance(path)[0] - hoop.contact_distance, np.inf)
+
+    coarse = np.arange(0.0, t_flight + 0.25, 5e-3)
+    k = int(np.argmin(gap(coarse)))
+    fine = np.linspace(max(coarse[k] - 5e-3, 0.0), coarse[k] + 5e-3, 201)
+    return float(np.min(gap(fine)))
+
+
+def _pair(values, scale=1.0):
+    return None if np.any(np.isnan(values)) else (float(values[0] * scale), float(values[1] * scale))
+
+
 def shot_plan(arm, release, hoop, opts, prediction, i=0):
-    """The ``ShotPlan`` of shot ``i`` of a ``Prediction``."""
+    """The ``ShotPlan`` of shot ``i`` of a ``Prediction``, aimed at ``hoop`` (a Hoop)."""
     choice = prediction.choice
+    thrown = choice.status[i] != "unreachable"
+    t = float(choice.flight_time[i]) if thrown else None
     return ShotPlan(
         feasible=bool(prediction.feasible[i]), reason=str(prediction.reason[i]),
         expected_outcome=str(prediction.outcome[i]), strategy=opts.strategy, release=release.copy(),
-        hoop=hoop.center.copy(), pile=opts.pile.copy(), flight_time=float(choice.flight_time[i]),
+        hoop=hoop.center.copy(), pile=opts.pile.copy(), flight_time=t,
         v0=choice.v0[i].copy(), q_pile=choice.q_pile.copy(), q_rel=choice.q_rel[i].copy(),
         qdot_rel=choice.qdot_rel[i].copy(), peak_speed_ratio=choice.peak_speed_ratio[i].copy(),
-        entry_angle=float(choice.entry_angle[i]), lock_prismatic=arm.lock_prismatic,
+        entry_angle=float(choice.entry_angle[i]) if thrown else None, lock_prismatic=arm.lock_prismatic,
+        speed_scale_range=_pair(choice.speed_range[i]),
+        launch_angle_error_range=_pair(choice.angle_range[i], 180.0 / np.pi),
+        rim_clearance=rim_clearance(release, choice.v0[i], hoop, t) if thrown else None,
     )
+
+
+def margin_sentence(plan):
+    """The make margin of a ``ShotPlan`` in words, as the command line and the shot lab print it.
+
+    >>> from basketbro_edu import Arm
+    >>> margin_sentence(plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP))
+    'make margin: release speed x0.989 to x1.011, launch angle -1.05 to +1.03 deg, rim clearance 0.075 m'
+    """
+    if plan.rim_clearance is None:
+        return "make margin: none (nothing is thrown)"
+    clearance = f"rim clearance {plan.rim_clearance:.3f} m"
+    if plan.speed_scale_range is None:
+        return f"make margin: none (the ideal ball does not clear the rim's rod), {clearance}"
+    (k_lo, k_hi), (a_lo, a_hi) = plan.speed_scale_range, plan.launch_angle_error_range
+    return (f"make margin: release speed x{k_lo:.3f} to x{k_hi:.3f}, launch angle {a_lo:+.2f} to {a_hi:+.2f} deg, "
+            f"{clearance}")
 
 
 def one_hoop(release, hoop):

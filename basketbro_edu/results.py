@@ -72,8 +72,13 @@ class ShotPlan:
     chosen; otherwise ``reason`` is a sentence a student can act on. ``expected_outcome`` is "made",
     "missed" or "unreachable" and always equals the outcome ``simulate_shot`` produces with the same
     arguments. ``peak_speed_ratio`` (4,) is max_t |qdot_i(t)| / qdot_max_i over the whole planned motion.
-    When nothing is thrown (``expected_outcome == "unreachable"``) ``flight_time`` (s) and ``entry_angle``
-    (rad) are undefined and hold NaN, ``v0`` and ``qdot_rel`` are zero and ``q_rel`` is the home pose.
+    ``flight_time`` (s) and ``entry_angle`` (rad) are None when nothing is thrown (an unreachable release or pile).
+
+    The make margin of the chosen throw (``planner.make_margin`` states the exact test; None when nothing is
+    thrown or the throw itself does not pass it): ``speed_scale_range`` (k_lo, k_hi), the factors on the release
+    speed over which the ideal ball still goes in (for example (0.987, 1.012)); ``launch_angle_error_range``
+    (lo, hi) in degrees, the launch-angle errors over which it still goes in; ``rim_clearance`` (m), the least
+    distance between the ideal ball's surface and the rim's rod along its path (negative: it would touch).
     """
 
     feasible: bool
@@ -91,6 +96,9 @@ class ShotPlan:
     peak_speed_ratio: np.ndarray
     entry_angle: float
     lock_prismatic: bool
+    speed_scale_range: tuple = None
+    launch_angle_error_range: tuple = None
+    rim_clearance: float = None
 
 
 @dataclass(frozen=True)
@@ -170,3 +178,22 @@ class Tracked:
     qdot_end: np.ndarray
     saturated_in_segment: np.ndarray
     tracking: str
+
+
+@dataclass(frozen=True)
+class MakeWindow:
+    """Which releases of one throw's ideal ball go in, over (launch angle, release speed) (``shot.make_window``).
+
+    ``launch_angle`` (A,) rad above the horizontal and ``speed`` (S,) m/s, both in the throw's vertical plane
+    from ``release`` (3,) toward ``hoop`` (3,) m; ``made`` (S, A) bool by the make margin's test. ``chosen`` and
+    ``min_speed`` are the plan's throw and the least-speed throw, each (launch angle rad, speed m/s).
+    """
+
+    release: np.ndarray
+    hoop: np.ndarray
+    launch_angle: np.ndarray
+    speed: np.ndarray
+    made: np.ndarray
+    chosen: tuple
+    min_speed: tuple
+    strategy: str

@@ -15,13 +15,13 @@ import sys
 
 import numpy as np
 
-from . import court
+from . import ballistics, court
 from ._checks import as_arm, as_count, as_position
 from .arm import JOINT_NAMES
 from .flight import fall_through_net
 from .hoop import aim_problems, shot_hoops
-from .planner import PICKUP_SEGMENT, RELEASE_SEGMENT, one_hoop, predict, shot_options, shot_plan
-from .results import Event, MakeMap, ShotResult
+from .planner import PICKUP_SEGMENT, RELEASE_SEGMENT, clears_rim, one_hoop, predict, shot_options, shot_plan
+from .results import Event, MakeMap, MakeWindow, ShotResult
 
 
 def _ball_samples(opts, tracked, flight, picked_up, tip, tip_velocity, K, floor_z):
@@ -213,3 +213,42 @@ def make_map(arm, release, hoops, *, progress=None, chunk=CHUNK, **options):
             _progress(min(start + chunk, N), N)
     return MakeMap(release.copy(), centres.copy(), outcome.astype(str), feasible, reason.astype(str), speed, peak,
                    opts.strategy, arm.lock_prismatic)
+
+
+# -- the make window -------------------------------------------------------------------------------------------
+
+
+def make_window(shot, *, resolution=301):
+    """Which ideal releases go in, over (launch angle, release speed), around the throw of ``shot``.
+
+    ``shot`` is a ``ShotResult`` (its own Hoop) or a ``ShotPlan`` (the default Hoop facing the release). The grid
+    spans ``resolution`` launch angles from 10 deg below the least-speed throw's to 85 deg and as many speeds from
+    0.97 times the least speed v* to 1.1 times the faster of the plan's throw and v*; each release goes in or not
+    by the make margin's test (``planner.make_margin``, ``planner.clears_rim``), so the plan's speed and angle
+    ranges are the window's extent through its throw. Returns ``results.MakeWindow``.
+
+    >>> from basketbro_edu import Arm
+    >>> window = make_window(simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP), resolution=11)
+    >>> window.made.shape, bool(window.made.any())
+    ((11, 11), True)
+    """
+    plan = getattr(shot, "plan", shot)
+    if not hasattr(plan, "v0") or getattr(plan, "flight_time", None) is None:
+        raise ValueError(f"shot must be a ShotResult or a ShotPlan of a thrown ball, got {shot!r:.80}")
+    resolution = as_count(resolution, "resolution", "grid points per axis", 3, 2001)
+    release, centre = plan.release, plan.hoop
+    hoop = shot.hoop if hasattr(shot, "hoop") and hasattr(shot.hoop, "center") else shot_hoops(centre, release)[0]
+    d = centre - release
+    horizontal = np.hypot(d[0], d[1])
+    u = np.array([d[0], d[1], 0.0]) / horizontal if horizontal > 0 else np.array([1.0, 0.0, 0.0])
+    v = plan.v0
+    chosen = (float(np.arctan2(v[2], np.dot(v[:2], u[:2]))), float(np.linalg.norm(v)))
+    least = (float(ballistics.min_speed_launch_angle(release, centre)), float(ballistics.min_release_speed(release,
+                                                                                                             centre)))
+    angles = np.linspace(least[0] - np.radians(10.0), np.radians(85.0), resolution)
+    speeds = np.linspace(0.97 * least[1], 1.1 * max(chosen[1], least[1]), resolution)
+    S, A = np.meshgrid(speeds, angles, indexing="ij")
+    velocities = (S * np.cos(A))[..., None] * u + (S * np.sin(A))[..., None] * np.array([0.0, 0.0, 1.0])
+    made = clears_rim(release, hoop, velocities)
+    return MakeWindow(release.copy(), centre.copy(), angles, speeds, made, chosen, least,
+                      plan.strategy)

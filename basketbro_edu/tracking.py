@@ -17,7 +17,10 @@ place that decides how limits are enforced: any function with ``per_joint_clamp`
 
 Limits are therefore never exceeded at any sample. When no clamp binds, step 1 rebuilds the very spline being
 followed (a cubic is fixed by its end states), so the clamped execution equals the ideal one to rounding.
-When a clamp binds, the re-spline brings the joint back toward its target with the time left: the arm arrives
+A shot whose cubic segments keep every joint within its speed and position limits over their whole duration
+(checked in closed form: the velocity is a quadratic, the position a cubic) can never be clamped, so with the
+default clamp the tracker returns its ideal splines without stepping through the samples; only the other shots
+run the loop. When a clamp binds, the re-spline brings the joint back toward its target with the time left: the arm arrives
 at the release point, but late joints arrive with the wrong velocity and the ball misses.
 
 ``tracking="ideal"`` evaluates the planned splines at the samples with no limit at all (for comparison plots).
@@ -153,6 +156,72 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
                        ends, q_end, qdot_end, sat_segment, tracking)
 
+    if clamp is per_joint_clamp and order == 3:
+        # A path that stays within every limit between the samples is never clamped (module docstring): such
+        # shots are the ideal splines, and only the others are stepped through the clamp.
+        calm = _stays_within(arm, state, steps, targets, dt)
+    else:
+        calm = np.zeros(n, dtype=bool)
+    if calm.any():
+        ideal = track(arm, state[calm, 0], [(c, g[calm, 0], g[calm, 1]) for c, g in zip(steps, targets)], rate=rate,
+                      tracking="ideal", order=order, record=record)
+        q_end[calm], qdot_end[calm] = ideal.q_end, ideal.qdot_end
+        if record:  # inside the limits already, but for rounding
+            Q[calm] = np.clip(ideal.q, arm.q_min, arm.q_max)
+            Qdot[calm] = np.clip(ideal.qdot, -np.asarray(arm.qdot_max), arm.qdot_max)
+    rest = np.flatnonzero(~calm)
+    if len(rest):
+        part = _follow_clamped(arm, state[rest], steps, [g[rest] for g in targets], dt, order, clamp, record)
+        q_end[rest], qdot_end[rest], sat_segment[rest] = part[:3]
+        if record:
+            Q[rest], Qdot[rest], Sat[rest] = part[3:]
+    return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
+                   ends, q_end, qdot_end, sat_segment, tracking)
+
+
+def _stays_within(arm, state, steps, targets, dt):
+    """(N,) True where every cubic segment keeps |qdot| <= qdot_max and q in [q_min, q_max] over its whole
+    duration (so no sample, and no step between samples, can be clamped): checked in closed form, the velocity
+    a quadratic and the position a cubic of the segment's time."""
+    v_max, q_min, q_max = (np.asarray(x, dtype=float) for x in (arm.qdot_max, arm.q_min, arm.q_max))
+    starts = np.stack([state] + list(targets[:-1]), axis=1)  # (N, S, 3, 4)
+    goals = np.stack(targets, axis=1)
+    T = np.asarray(steps, dtype=float) * dt
+    c = np.einsum("sij,nsjk->nsik", boundary_matrix(T, 3), np.concatenate([starts, goals], axis=2))  # (N, S, 6, 4)
+    c0, c1, c2, c3 = c[:, :, 0], c[:, :, 1], c[:, :, 2], c[:, :, 3]
+    T = T[:, None]
+    # velocity c1 + 2 c2 tau + 3 c3 tau^2: its extremes at the ends and at its vertex
+    cubic = c3 != 0.0
+    safe = np.where(cubic, c3, 1.0)
+    taus = [np.zeros_like(c1), np.broadcast_to(T, c1.shape), np.clip(np.where(cubic, -c2 / (3.0 * safe), 0.0), 0.0, T)]
+    # position extremes where the velocity vanishes inside the segment
+    disc = c2 * c2 - 3.0 * c1 * c3
+    root = np.sqrt(np.maximum(disc, 0.0))
+    line = np.where(c2 != 0.0, -c1 / (2.0 * np.where(c2 != 0.0, c2, 1.0)), 0.0)
+    for sign in (-1.0, 1.0):
+        r = np.where(cubic, (-c2 + sign * root) / (3.0 * safe), line)
+        taus.append(np.clip(np.where(disc >= 0.0, r, 0.0), 0.0, T))
+    tau = np.stack(taus)
+    v = c1 + 2.0 * c2 * tau + 3.0 * c3 * tau * tau
+    q = c0 + c1 * tau + c2 * tau * tau + c3 * tau ** 3
+    # within a tenth of the rounding the loop ignores: the loop would change nothing it marks
+    slack = 0.1 * _ROUNDING
+    inside = (np.abs(v) <= v_max + slack) & (q >= q_min - slack) & (q <= q_max + slack)
+    return inside.all(axis=(0, 2, 3))
+
+
+def _follow_clamped(arm, state, steps, targets, dt, order, clamp, record):
+    """The report's re-spline-and-clamp loop (module docstring) for n shots: (q_end, qdot_end, saturated_in_segment,
+    and with ``record`` Q, Qdot, saturated per sample)."""
+    n = state.shape[0]
+    K = int(np.sum(steps)) + 1
+    q_end = np.empty((n, len(steps), 4))
+    qdot_end = np.empty((n, len(steps), 4))
+    sat_segment = np.zeros((n, len(steps), 4), dtype=bool)
+    Q = Qdot = Sat = None
+    if record:
+        Q, Qdot, Sat = np.empty((n, K, 4)), np.empty((n, K, 4)), np.zeros((n, K, 4), dtype=bool)
+        Q[:, 0], Qdot[:, 0] = state[:, 0], 0.0
     # W[r] maps (start state, target state) to the re-spline's state one step later when r steps remain.
     longest = max(steps)
     W = monomials(dt) @ boundary_matrix(dt * np.arange(1, longest + 1), order)  # (longest, 3, 6)
@@ -175,8 +244,8 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
             if record:
                 Q[:, k], Qdot[:, k], Sat[:, k] = q_new, v_new, saturated
         q_end[:, s], qdot_end[:, s] = X[0].reshape(n, 4), X[1].reshape(n, 4)
-    return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
-                   ends, q_end, qdot_end, sat_segment, tracking)
+    return q_end, qdot_end, sat_segment, Q, Qdot, Sat
+
 
 
 def _follow_ideal(state, steps, targets, dt, order, Q, Qdot):

@@ -1,11 +1,13 @@
-"""Benchmark: plan + simulate one shot, and a make map of 2,500 hoop positions.
+"""Benchmark: plan and simulate one shot, and a make map of 2,500 hoop positions, against the 9 s of real motion.
 
     python benchmarks/shot.py
 
-Goals (issue 4): one shot at least 300 times faster than its 9 s of real motion (< 30 ms), and the
-2,500-hoop make map in about a second. Prints a table.
+Goals: ``plan_shot`` on the default shot at most 5 ms (median), ``simulate_shot`` at least 1,000 times faster than
+its 9 s of motion, the 2,500-hoop make map (the planner's search, the tracker and the flight check of every hoop)
+at most 0.5 s. Prints a table with the ratios and whether each goal is met.
 """
 
+import statistics
 import time
 
 import numpy as np
@@ -16,37 +18,53 @@ from basketbro_edu.planner import plan_shot
 from basketbro_edu.shot import make_map, simulate_shot
 
 REAL_MOTION = sum(court.DEFAULT_DURATIONS)
+PLAN_GOAL, SIMULATE_GOAL, MAP_GOAL = 5e-3, 1000.0, 0.5
 
 
-def best_of(function, repeat):
+def median_of(function, repeat):
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
         function()
         times.append(time.perf_counter() - start)
-    return min(times)
+    return statistics.median(times)
+
+
+def benchmark_hoops():
+    """The 50 x 50 hoop grid at rim height: 1 to 12 m in front of the shoulder, 6 m to either side."""
+    xs, ys = np.meshgrid(np.linspace(1.0, 12.0, 50), np.linspace(-6.0, 6.0, 50))
+    return np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, court.DEFAULT_HOOP[2])], axis=1)
 
 
 def main():
-    rows = []
-    xs, ys = np.meshgrid(np.linspace(1.0, 12.0, 50), np.linspace(-6.0, 6.0, 50))
-    hoops = np.stack([xs.ravel(), ys.ravel(), np.full(xs.size, court.DEFAULT_HOOP[2])], axis=1)
+    rows, goals = [], []
+    hoops = benchmark_hoops()
     for lock in (False, True):
         arm = Arm(lock_prismatic=lock)
         mode = "locked" if lock else "free"
         simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)  # warm up imports and caches
         for strategy in ("planned", "fixed"):
-            t = best_of(lambda: plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy), 15)
+            t = median_of(lambda: plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy), 41)
             rows.append((f"plan_shot, {strategy}", mode, t, REAL_MOTION / t))
-            t = best_of(lambda: simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy), 15)
+            if strategy == "planned":
+                goals.append((f"plan_shot ({mode}) <= {PLAN_GOAL * 1e3:g} ms", t <= PLAN_GOAL,
+                              f"{t * 1e3:.1f} ms, {PLAN_GOAL / t:.1f}x under the goal"))
+            t = median_of(lambda: simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy),
+                          41)
             rows.append((f"simulate_shot, {strategy}", mode, t, REAL_MOTION / t))
-        t = best_of(lambda: make_map(arm, court.DEFAULT_RELEASE, hoops), 3)
+            if strategy == "planned":
+                goals.append((f"simulate_shot ({mode}) >= {SIMULATE_GOAL:,.0f}x real time",
+                              REAL_MOTION / t >= SIMULATE_GOAL, f"{REAL_MOTION / t:,.0f}x"))
+        t = median_of(lambda: make_map(arm, court.DEFAULT_RELEASE, hoops), 5)
         made = (make_map(arm, court.DEFAULT_RELEASE, hoops).outcome == "made").mean()
-        rows.append((f"make_map, {len(hoops)} hoops ({made:.0%} made)", mode, t,
-                     len(hoops) * REAL_MOTION / t))
-    print(f"{'what':<40} {'arm':<7} {'time':>10} {'x real time':>12}")
+        rows.append((f"make_map, {len(hoops):,} hoops ({made:.0%} made)", mode, t, len(hoops) * REAL_MOTION / t))
+        goals.append((f"make_map ({mode}) <= {MAP_GOAL:g} s", t <= MAP_GOAL, f"{t:.2f} s, {MAP_GOAL / t:.1f}x under"))
+    print(f"{'what':<40} {'arm':<7} {'time (median)':>14} {'x real time':>12}")
     for what, mode, t, ratio in rows:
-        print(f"{what:<40} {mode:<7} {t * 1e3:>8.1f} ms {ratio:>12,.0f}")
+        print(f"{what:<40} {mode:<7} {t * 1e3:>11.1f} ms {ratio:>12,.0f}")
+    print()
+    for what, met, value in goals:
+        print(f"goal {what:<42} {'met' if met else 'MISSED':<7} ({value})")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,10 @@ from hypothesis.extra.numpy import arrays
 from basketbro_edu import court
 from basketbro_edu.arm import Arm
 from basketbro_edu.planner import ShotOptions, motion_check, null_space_speed, plan_shot
-from basketbro_edu.shot import simulate_shot
+from basketbro_edu.shot import make_map, simulate_shot
+from basketbro_edu.strategies import STRATEGIES
+
+STRATEGY_NAMES = list(STRATEGIES)
 
 FULL_COURT_HOOP = np.array([court.DEFAULT_RELEASE[0] + 28.0, 0.0, court.DEFAULT_HOOP[2]])
 MODES = [False, True]
@@ -248,3 +251,146 @@ def test_a_pile_below_the_floor_or_beyond_reach_is_refused_by_name(pile):
     for function in (plan_shot, simulate_shot):
         with pytest.raises(ValueError, match="pile must"):
             function(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, pile=pile)
+
+
+# -- completeness: every shot that can be made within the limits is made --------------------------------------
+
+#: The brute force's flight times: every 10 ms from 50 ms to 4.5 s (the planner's longest flight).
+BRUTE_TIMES = np.arange(0.05, 4.5 + 1e-9, 0.01)
+
+
+def _scenes(arm, rng, kind, n):
+    """(release, hoop) pairs: "close_high" hoops 0.4 to 2 m away and 0.8 to 2.5 m above the release, "below" hoops
+    0.3 to 4 m away and down to the floor, "far" hoops 4 to 9 m away; releases anywhere reachable, the ball
+    above the floor, not near a singular configuration."""
+    reach = 2.0 + float(arm.q_max[2])
+    out = []
+    while len(out) < n:
+        p = rng.uniform(-reach, reach, 3)
+        if (np.linalg.norm(p) >= 0.95 * reach or p[2] < court.FLOOR_Z + 0.4 or np.hypot(p[0], p[1]) < 0.3
+                or not arm.reachable(p)
+                or arm.min_singular_value(arm.ik_solutions(p).configurations).max() < 0.2):
+            continue
+        angle = rng.uniform(-np.pi, np.pi)
+        if kind == "below" and p[2] < court.FLOOR_Z + 0.6:
+            continue
+        distance, rise = {"close_high": lambda: (rng.uniform(0.4, 2.0), rng.uniform(0.8, 2.5)),
+                          "below": lambda: (rng.uniform(0.3, 4.0), rng.uniform(court.FLOOR_Z + 0.2 - p[2], -0.3)),
+                          "far": lambda: (rng.uniform(4.0, 9.0), rng.uniform(-0.5, 1.5))}[kind]()
+        hoop = p + [distance * np.cos(angle), distance * np.sin(angle), rise]
+        if hoop[2] > court.FLOOR_Z + court.BALL_RADIUS + 0.05:
+            out.append((p, hoop))
+    return out
+
+
+def _fixed_makes(arm, release, hoop, q_pile):
+    """Brute force over BRUTE_TIMES: where the "fixed" strategy's throw (the report's release configuration,
+    Newton from home, and J^+ v0) stays within every limit and its ideal ball goes in."""
+    from basketbro_edu.flight import fly_outcomes
+    from basketbro_edu.hoop import hoops_facing
+
+    v0 = (hoop - release) / BRUTE_TIMES[:, None] + np.outer(0.5 * court.G * BRUTE_TIMES, [0.0, 0.0, 1.0])
+    solution = arm.ik(release, arm.home, start="q0")
+    if not solution.converged:
+        return np.zeros(len(v0), bool)
+    qdot = np.zeros((len(v0), 4))
+    qdot[:, arm.active] = v0 @ np.linalg.pinv(arm.active_jacobian(solution.q)).T
+    ratio, past = motion_check(arm, ShotOptions(), q_pile, solution.q, qdot)
+    makes = (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)
+    if makes.any():
+        target = hoops_facing([hoop], release)[0]
+        makes[makes] = fly_outcomes(np.broadcast_to(release, (makes.sum(), 3)), v0[makes], target)[0]
+    return makes
+
+
+@pytest.mark.parametrize("lock", MODES)
+@pytest.mark.parametrize("kind", ["close_high", "below", "far"])
+@pytest.mark.parametrize("limits", ["generous", "default"])
+def test_a_throw_the_fixed_strategy_makes_within_the_limits_at_any_flight_time_is_planned_and_made(lock, kind, limits):
+    arm = Arm(lock_prismatic=lock, qdot_max=[1000.0] * 4 if limits == "generous" else None)
+    rng = np.random.default_rng(["close_high", "below", "far"].index(kind) * 10 + lock + 100 * (limits == "default"))
+    makeable = 0
+    for release, hoop in _scenes(arm, rng, kind, 10):
+        plan = plan_shot(arm, release, hoop)
+        if _fixed_makes(arm, release, hoop, plan.q_pile).any():
+            makeable += 1
+            assert plan.feasible and plan.expected_outcome == "made", (release, hoop, plan.reason)
+        if plan.feasible:
+            assert plan.expected_outcome == "made" and plan.reason == ""
+        else:
+            assert plan.reason != ""
+    assert makeable >= 3  # the scenes do hold shots to make
+
+
+@pytest.mark.parametrize("hoop", [[1.6, 0.0, 3.0], [2.0, 0.0, 3.0], [1.7, 0.0, 2.0]])
+def test_close_high_hoops_are_made_with_a_lob(hoop):
+    plan = plan_shot(Arm(qdot_max=[1000.0] * 4), court.DEFAULT_RELEASE, hoop)
+    assert plan.feasible and plan.expected_outcome == "made", plan.reason
+    assert simulate_shot(Arm(qdot_max=[1000.0] * 4), court.DEFAULT_RELEASE, hoop).outcome == "made"
+
+
+def test_a_made_plan_never_says_no_clean_entry():
+    for strategy in STRATEGY_NAMES:
+        plan = plan_shot(Arm(), [1.5, 0.0, 1.2], [1.7, 0.0, -1.2], strategy=strategy)
+        if plan.expected_outcome == "made":
+            assert "clean entry" not in plan.reason, (strategy, plan.reason)
+    plan = plan_shot(Arm(), [1.5, 0.0, 1.2], [1.7, 0.0, -1.2])
+    assert plan.feasible and plan.reason == ""
+
+
+def test_an_unthrown_plan_leaves_its_flight_undefined():
+    plan = plan_shot(Arm(lock_prismatic=True), [0.0, 0.0, 2.31], court.DEFAULT_HOOP)
+    assert plan.flight_time is None and plan.entry_angle is None
+    assert plan.speed_scale_range is None and plan.launch_angle_error_range is None and plan.rim_clearance is None
+
+
+@pytest.mark.parametrize("lock", MODES)
+def test_the_make_margin_is_true_inside_its_ranges_and_the_widest_among_the_flight_times(lock):
+    from basketbro_edu.flight import fly_outcomes
+    from basketbro_edu.hoop import hoops_facing
+
+    arm = Arm(lock_prismatic=lock)
+    rng = np.random.default_rng(7 + lock)
+    for hoop in court.DEFAULT_HOOP + rng.uniform([-1.5, -1.5, -0.5], [3.0, 1.5, 1.0], (8, 3)):
+        plan = plan_shot(arm, court.DEFAULT_RELEASE, hoop)
+        if not plan.feasible:
+            continue
+        k_lo, k_hi = plan.speed_scale_range
+        a_lo, a_hi = np.radians(plan.launch_angle_error_range)
+        assert k_lo < 1 < k_hi and a_lo < 0 < a_hi and plan.rim_clearance > 0
+        # inside the ranges the ideal ball still goes in
+        v = plan.v0
+        horizontal = np.hypot(v[0], v[1])
+        u = np.array([v[0], v[1], 0.0]) / horizontal
+        tries = [v * k for k in np.linspace(k_lo, k_hi, 9)[1:-1]]
+        for a in np.linspace(a_lo, a_hi, 9)[1:-1]:
+            c, s = np.cos(a), np.sin(a)
+            tries.append((c * horizontal - s * v[2]) * u + [0.0, 0.0, s * horizontal + c * v[2]])
+        target = hoops_facing([hoop], court.DEFAULT_RELEASE)[0]
+        made = fly_outcomes(np.broadcast_to(court.DEFAULT_RELEASE, (len(tries), 3)), np.array(tries), target)[0]
+        assert made.all(), (hoop, plan.speed_scale_range, plan.launch_angle_error_range)
+        # no flight time the "fixed" strategy makes within the limits tolerates a wider speed error and a degree
+        # of launch-angle error (the planner's criterion, up to its flight-time grid)
+        for t in (0.9, 1.1, 1.3):
+            fixed = plan_shot(arm, court.DEFAULT_RELEASE, hoop, strategy="fixed", flight_time=t)
+            if fixed.feasible and fixed.launch_angle_error_range and min(
+                    -fixed.launch_angle_error_range[0], fixed.launch_angle_error_range[1]) >= 1.0:
+                margin = min(1 - fixed.speed_scale_range[0], fixed.speed_scale_range[1] - 1)
+                assert min(1 - k_lo, k_hi - 1) >= 0.9 * margin
+
+
+def test_make_map_equals_simulate_shot_hoop_by_hoop_on_mixed_rims():
+    from basketbro_edu.hoop import Hoop, facing_toward
+
+    rng = np.random.default_rng(12)
+    release = court.DEFAULT_RELEASE
+    centres = release + rng.uniform([0.3, -3.0, -1.5], [7.0, 3.0, 2.0], (24, 3))
+    centres[:, 2] = np.maximum(centres[:, 2], court.FLOOR_Z + 0.2)
+    tubes = rng.choice([0.005, 0.01, 0.03, 0.05], len(centres))
+    hoops = [Hoop(c, tube_radius=r, facing=f) for c, r, f in zip(centres, tubes, facing_toward(centres, release))]
+    for arm in (Arm(), Arm(lock_prismatic=True)):
+        batch = make_map(arm, release, hoops)
+        for i, hoop in enumerate(hoops):
+            single = simulate_shot(arm, release, hoop)
+            assert batch.outcome[i] == single.outcome, (i, batch.reason[i], single.plan.reason)
+            assert batch.feasible[i] == single.plan.feasible and batch.reason[i] == single.plan.reason

@@ -71,8 +71,12 @@ def test_with_generous_velocity_limits_every_shot_from_a_reachable_release_is_ma
     assert np.linalg.norm(releases, axis=1).max() > (1.7 if lock else 4.0)
     assert releases[:, 2].min() < -0.5 and releases[:, 2].max() > 0.5
     outcomes = np.concatenate([m.outcome for _, _, m in maps])
+    reasons = np.concatenate([m.reason for _, _, m in maps])
     assert outcomes.size == 1000
-    assert np.all(outcomes == "made"), np.unique(outcomes, return_counts=True)
+    # every miss is a release whose windup or follow-through would pass a position limit: no speed limit binds
+    missed = outcomes != "made"
+    assert np.all(np.char.find(reasons[missed], "position limit") >= 0), reasons[missed]
+    assert np.mean(outcomes == "made") >= 0.98, np.unique(outcomes, return_counts=True)
 
 
 @pytest.mark.parametrize("lock", MODES)
@@ -223,10 +227,14 @@ def test_a_hoop_object_is_used_as_given():
 
     arm, release, centre = Arm(qdot_max=GENEROUS), np.array([2.919, -0.523, 1.044]), np.array([0.41, -0.072, 1.196])
     shoulder_facing = Hoop(centre)   # the Hoop's own default: the board faces the shoulder, here away from the shooter
-    result = simulate_shot(arm, release, shoulder_facing)
+    result = simulate_shot(arm, release, shoulder_facing, strategy="min_speed")
     assert result.hoop is shoulder_facing
     assert result.outcome == "missed" and "backboard" in [e.kind for e in result.events]
-    assert make_map(arm, release, [shoulder_facing]).outcome.tolist() == ["missed"]
+    assert make_map(arm, release, [shoulder_facing], strategy="min_speed").outcome.tolist() == ["missed"]
+    # the planner's search finds the lob that clears the board, as given, and drops in
+    lob = simulate_shot(arm, release, shoulder_facing)
+    assert lob.hoop is shoulder_facing and lob.outcome == "made" and "backboard" not in [e.kind for e in lob.events]
+    assert lob.plan.flight_time > result.plan.flight_time
 
 
 def test_progress_by_default_draws_the_bar_on_long_maps_and_not_on_short_ones(capsys):
@@ -278,3 +286,35 @@ def test_a_missed_shot_ends_its_events_with_the_miss_and_a_made_one_with_the_mak
     assert [e.kind for e in made.events][-1] == "made" and "missed" not in [e.kind for e in made.events]
     unreachable = simulate_shot(Arm(lock_prismatic=True), [0.0, 0.0, 2.31], court.DEFAULT_HOOP)
     assert unreachable.events == ()
+
+
+def test_the_make_window_holds_the_planned_throw_and_its_margins_are_its_extent():
+    from basketbro_edu.results import MakeWindow
+    from basketbro_edu.shot import make_window
+    from basketbro_edu.viz.plots import plot_make_window
+
+    result = simulate_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    window = make_window(result, resolution=201)
+    assert isinstance(window, MakeWindow) and window.made.shape == (201, 201)
+    angle, speed = window.chosen
+    i, j = np.searchsorted(window.speed, speed), np.searchsorted(window.launch_angle, angle)
+    assert window.made[i - 1:i + 1, j - 1:j + 1].all()  # the planned throw sits inside the window
+    k_lo, k_hi = result.plan.speed_scale_range
+    column = window.made[:, j]  # along the speed axis at about the planned launch angle
+    inside = window.speed[column]
+    assert inside.min() == pytest.approx(k_lo * speed, rel=0.01) and inside.max() == pytest.approx(k_hi * speed, rel=0.01)
+    assert window.min_speed[1] < speed
+    figure = plot_make_window(window)
+    assert figure.axes[0].get_xlabel() == "launch angle [deg]"
+    with pytest.raises(ValueError, match="window"):
+        plot_make_window(result)
+    with pytest.raises(ValueError, match="shot"):
+        make_window("no shot")
+
+
+def test_basketbro_shoot_prints_the_make_margin(tmp_path, capsys):
+    from basketbro_edu import cli
+
+    assert cli.main(["shoot", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "make margin: release speed x0.9" in out and "launch angle -" in out and "rim clearance" in out

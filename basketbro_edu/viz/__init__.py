@@ -29,6 +29,7 @@ _EXPORTS = {
     "plot_workspace": "plots",
     "plot_singularity_map": "plots",
     "plot_make_map": "plots",
+    "plot_make_window": "plots",
     "ShotLab": "widgets",
     "JointSliders": "widgets",
 }

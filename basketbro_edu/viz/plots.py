@@ -482,3 +482,34 @@ def plot_make_map(make_map, *, max_reasons=6, title=None):
     made = float(np.mean(outcome == "made")) if len(outcome) else 0.0
     ax.set_title(title or f"Make map: {made:.0%} of {len(outcome)} hoop positions made", fontsize=10)
     return fig
+
+
+def plot_make_window(window, *, title=None):
+    """The make window: which (launch angle, release speed) send the ideal ball in, with the plan's throw and the
+    least-speed throw marked. ``window`` is a ``results.MakeWindow`` (``shot.make_window``).
+
+    The window is a thin band: near the least-speed throw it is widest in angle, and a lob trades speed margin
+    for angle margin. Anything else is a ValueError.
+    """
+    from ..results import MakeWindow
+
+    if not isinstance(window, MakeWindow):
+        raise ValueError(f"window must be a MakeWindow from basketbro_edu.shot.make_window, got {_shown(window)}")
+    import matplotlib.colors as mcolors
+
+    fig = _figure(figsize=(7, 5), layout="constrained")
+    ax = fig.subplots()
+    cmap = mcolors.ListedColormap(["#f4f4f4", OUTCOME_COLORS["made"]])
+    ax.pcolormesh(np.degrees(window.launch_angle), window.speed, window.made.astype(int), cmap=cmap, vmin=0, vmax=1,
+                  shading="nearest")
+    ax.plot([], [], "s", color=OUTCOME_COLORS["made"], label="the ideal ball goes in")
+    ax.plot(np.degrees(window.chosen[0]), window.chosen[1], "*", color="k", ms=14,
+            label=f"the planned throw ({window.strategy})")
+    ax.plot(np.degrees(window.min_speed[0]), window.min_speed[1], "o", mfc="none", mec="#1f77b4", mew=2, ms=10,
+            label="the least-speed throw")
+    ax.set_xlabel("launch angle [deg]")
+    ax.set_ylabel("release speed [m/s]")
+    ax.set_title(title or "make window of the throw from "
+                 + ", ".join(f"{v:.2f}" for v in window.release) + " m")
+    ax.legend(loc="upper left", fontsize=8)
+    return fig
