@@ -394,3 +394,21 @@ def test_make_map_equals_simulate_shot_hoop_by_hoop_on_mixed_rims():
             single = simulate_shot(arm, release, hoop)
             assert batch.outcome[i] == single.outcome, (i, batch.reason[i], single.plan.reason)
             assert batch.feasible[i] == single.plan.feasible and batch.reason[i] == single.plan.reason
+
+
+def test_the_readme_numbers_are_the_package_s():
+    import re
+    from pathlib import Path
+
+    text = " ".join((Path(__file__).parent.parent / "README.md").read_text().split())
+    free, locked = (plan_shot(Arm(lock_prismatic=lock), court.DEFAULT_RELEASE, court.DEFAULT_HOOP) for lock in MODES)
+    far = [plan_shot(Arm(lock_prismatic=lock), court.DEFAULT_RELEASE, FULL_COURT_HOOP) for lock in MODES]
+    claim = re.search(r"shot \(([\d.]+) m/s at release\) peaks at (\d+)% of a limit with the free arm and (\d+)% "
+                      r"locked, while a 28 m full-court shot needs ([\d.]+) \(free\) and ([\d.]+) \(locked\)", text)
+    assert claim, "the README's limits claim is missing"
+    speed, free_pct, locked_pct, far_free, far_locked = claim.groups()
+    assert speed == f"{np.linalg.norm(free.v0):.1f}"
+    assert (free_pct, locked_pct) == (f"{free.peak_speed_ratio.max():.0%}"[:-1], f"{locked.peak_speed_ratio.max():.0%}"[:-1])
+    assert (far_free, far_locked) == (f"{far[0].peak_speed_ratio.max():.2f}", f"{far[1].peak_speed_ratio.max():.2f}")
+    shot = re.search(r"the default shot is a ([\d.]+) s throw entering at (\d+) deg", text)
+    assert shot and shot.groups() == (f"{free.flight_time:.2f}", f"{np.degrees(free.entry_angle):.0f}")
