@@ -11,14 +11,17 @@ packed and handed to the widget channel):
   at most 50 ms);
 - one teach-pendant slider move.
 
-The peer is the previous drawing of a shot, run in the same process: a fresh ``plot_joints`` figure laid
-out by constrained layout and saved as PNG for each shot, and the throw built key by key through
-meshcat's ``Animation`` API. Prints medians and the ratios.
+The peers are the previous lab's steps, run in the same process: for Shoot, a fresh ``plot_joints``
+figure laid out by constrained layout and saved as PNG, and the throw built key by key through meshcat's
+``Animation`` API; for a slider move (which then showed no verdict, only on release), the markers redrawn
+and the whole standalone page (about 1 MB) rewritten for the view to reload. Prints medians and the ratios.
 """
 
 import io
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -68,6 +71,13 @@ def previous_shot(scene, arm):
     scene.vis.set_animation(animation)
 
 
+def previous_marker_move(scene, page, hoop_x):
+    """A marker slider as the lab handled it before: redraw the markers, rewrite the page the view reloads."""
+    scene.set_release(court.DEFAULT_RELEASE)
+    scene.set_hoop([hoop_x, 0.0, court.DEFAULT_HOOP[2]])
+    scene.save(page)
+
+
 def main():
     lab = watched(ShotLab(backend="static"))
     lab.shoot()  # warm up: imports, fonts, the first full draw of the joint figure
@@ -78,6 +88,9 @@ def main():
 
     values = iter([4.0, 4.5] * REPEAT)
     slider = median_ms(lambda: setattr(lab.hoop_sliders[0], "value", next(values)))
+    with tempfile.TemporaryDirectory() as folder:
+        values = iter([4.0, 4.5] * REPEAT)
+        previous_move = median_ms(lambda: previous_marker_move(peer_scene, Path(folder) / "lab.html", next(values)))
     verdict = median_ms(lab.verdict)
     pendant = watched(JointSliders(Arm(), backend="static"))
     angles = iter([0.3, 0.6] * REPEAT)
@@ -87,8 +100,9 @@ def main():
           f"{previous / shoot:>10.1f}x")
     print(f"{'  previous drawing (new figure + PNG, key-by-key animation)':<58} {previous:>7.1f} ms")
     print(f"{'hoop slider moved: markers redrawn and verdict line updated':<58} {slider:>7.1f} ms {'50 ms':>8} "
-          f"{previous / slider:>10.1f}x")
+          f"{previous_move / slider:>10.1f}x")
     print(f"{'  of which the verdict (plan_shot only)':<58} {verdict:>7.1f} ms")
+    print(f"{'  previous move (markers redrawn, 1 MB page rewritten, no verdict)':<66} {previous_move:.1f} ms")
     print(f"{'teach-pendant slider moved: arm redrawn, tip text updated':<58} {pendant_move:>7.1f} ms")
 
 

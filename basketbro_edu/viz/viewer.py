@@ -127,6 +127,17 @@ export default { render };
 """
 
 
+def _enable_colab_widgets():
+    """In Colab, turn on its manager for third-party widgets (once; elsewhere nothing happens)."""
+    import sys
+
+    if "google.colab" in sys.modules and not getattr(_enable_colab_widgets, "done", False):
+        from google.colab import output  # only importable inside Colab
+
+        output.enable_custom_widget_manager()
+        _enable_colab_widgets.done = True
+
+
 def viewer_bundle() -> bytes:
     """The meshcat viewer's JavaScript bundle (three.js and the viewer, about 0.85 MB)."""
     return Path(_meshcat().viewer_assets_path(), "dist", "main.min.js").read_bytes()
@@ -147,6 +158,7 @@ class MeshcatView(anywidget.AnyWidget):
     caption = traitlets.Unicode("").tag(sync=True)
 
     def __init__(self, window, *, height=420, caption="3D view (meshcat, in this notebook: drag to orbit, scroll to zoom)"):
+        _enable_colab_widgets()
         super().__init__(height=int(height), caption=caption)
         self.window = window
         self.sent = 0

@@ -159,6 +159,7 @@ class ShotLab(_Panel):
         self._throw_shown = False
         self.shoot_button = widgets.Button(description="Shoot", button_style="warning", icon="basketball-ball")
         self.outcome = widgets.HTML("")
+        self.outcome.add_class("basketbro-outcome")  # the line a browser test (or a stylesheet) looks for
         self.diagnosis = widgets.HTML(_message("Place the release point and the hoop, then press Shoot."))
         # Hidden until the first shot: an empty image would show the browser's broken-image icon.
         self.plot = widgets.Image(format="png", layout=widgets.Layout(width="100%", display="none"))
