@@ -3,14 +3,16 @@
 - ``viz.plots``    joint plots, the ball's flight, workspace slices, singularity maps, make maps (matplotlib)
 - ``viz.scene``    the arm, ball, pile and hoop in meshcat; ``Scene.animate(result)`` plays a ``ShotResult``
 - ``viz.windows``  where the scene is drawn: the live meshcat server or the server-less recorder, and the pages
+- ``viz.viewer``   ``MeshcatView``: meshcat's viewer inside a notebook cell, fed the recorded scene over the widget channel
 - ``viz.widgets``  ``ShotLab`` (sliders + Shoot button) and ``JointSliders`` (a teach pendant)
 
 Everything here reads results; nothing recomputes physics. Importing ``basketbro_edu.viz`` loads neither
 matplotlib nor meshcat: each name loads its module on first use.
 
 The scene has two backends behind one interface: a live meshcat server for class use and a server-less
-one that records the scene in-process and writes a standalone HTML page (no subprocess, no socket, no
-port). ``save_animation(result, path)`` writes that page for a ``ShotResult``; it plays offline.
+one that records the scene in-process (no subprocess, no socket, no port), shown inside the notebook by
+``MeshcatView`` or written as a standalone HTML page: ``save_animation(result, path)`` writes that page
+for a ``ShotResult``; it plays offline.
 """
 
 from __future__ import annotations
