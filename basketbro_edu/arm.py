@@ -22,18 +22,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import ik
 from ._checks import JOINT_VECTOR, as_batch, as_flag, as_scalar, as_vector
+from ._kernels import D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, UPPER_ARM, Floats, jacobian_rows, joint_floats, tip
 
-#: Names of the joints, in the order of q.
-JOINT_NAMES = ("theta_pan", "theta_tilt", "d", "theta_elbow")
-#: Units of the joints, in the order of q.
-JOINT_UNITS = ("rad", "rad", "m", "rad")
-#: Length of the upper arm with the prismatic joint retracted (d = 0), m.
-UPPER_ARM = 1.0
-#: Length of the lower arm, m.
-LOWER_ARM = 1.0
-#: Largest extension of the prismatic joint, m.
-D_MAX = 3.0
+# The arm's dimensions and joint names (JOINT_NAMES, JOINT_UNITS, UPPER_ARM = LOWER_ARM = 1 m, D_MAX = 3 m) are
+# defined in basketbro_edu._kernels, beside the formulas that use them, and are public here.
+__all__ = ["Arm", "JOINT_NAMES", "JOINT_UNITS", "UPPER_ARM", "LOWER_ARM", "D_MAX", "DEFAULT_Q_MIN", "DEFAULT_Q_MAX",
+           "DEFAULT_QDOT_MAX", "DEFAULT_HOME"]
 
 #: Default position limits: revolute joints in [-pi, pi], d in [0, 3] m.
 DEFAULT_Q_MIN = np.array([-np.pi, -np.pi, 0.0, -np.pi])
@@ -108,14 +104,17 @@ class Arm:
     def fk(self, q):
         """Tip position p(q) in metres: (4,) -> (3,), (N, 4) -> (N, 3).
 
+        One formula (``_kernels.tip``) serves both shapes: for one configuration it runs on Python floats
+        with the ``math`` module, for N on numpy arrays.
+
         >>> Arm().fk([np.pi / 2, 0.0, 1.0, 0.0]).round(12)
         array([0., 3., 0.])
         """
+        floats = joint_floats(q)
+        if floats is not None:
+            return np.array(tip(Floats, *floats))
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
-        pan, tilt, d, elbow = Q.T
-        r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
-        z = (UPPER_ARM + d) * np.sin(tilt) + LOWER_ARM * np.sin(tilt + elbow)
-        p = np.stack([r * np.cos(pan), r * np.sin(pan), z], axis=-1)
+        p = np.stack(tip(np, *Q.T), axis=-1)
         return p[0] if single else p
 
     def jacobian(self, q):
@@ -123,27 +122,19 @@ class Arm:
 
         In the arm's plane, tilt moves the tip perpendicular to the line to the shoulder
         (dr/dtilt = -z, dz/dtilt = r), d moves it along the upper arm and elbow along the normal of
-        the lower arm; pan moves it horizontally with lever arm r.
+        the lower arm; pan moves it horizontally with lever arm r (``_kernels.jacobian_rows``, evaluated
+        on floats for one configuration and on arrays for N, like ``fk``).
 
         >>> Arm().jacobian([0.0, 0.0, 0.0, 0.0]).round(12) + 0.0  # + 0.0 prints -0 as 0
         array([[0., 0., 1., 0.],
                [2., 0., 0., 0.],
                [0., 2., 0., 1.]])
         """
+        floats = joint_floats(q)
+        if floats is not None:
+            return np.array(jacobian_rows(Floats, *floats)).reshape(3, 4)
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
-        pan, tilt, d, elbow = Q.T
-        c_pan, s_pan = np.cos(pan), np.sin(pan)
-        r = (UPPER_ARM + d) * np.cos(tilt) + LOWER_ARM * np.cos(tilt + elbow)
-        z = (UPPER_ARM + d) * np.sin(tilt) + LOWER_ARM * np.sin(tilt + elbow)
-        # Each column as (radial, vertical) in the arm's plane, then turned by pan.
-        d_radial = np.stack([np.zeros_like(r), -z, np.cos(tilt), -LOWER_ARM * np.sin(tilt + elbow)], axis=-1)
-        d_vertical = np.stack([np.zeros_like(r), r, np.sin(tilt), LOWER_ARM * np.cos(tilt + elbow)], axis=-1)
-        J = np.empty((Q.shape[0], 3, 4))
-        J[:, 0] = c_pan[:, None] * d_radial
-        J[:, 1] = s_pan[:, None] * d_radial
-        J[:, 2] = d_vertical
-        J[:, 0, 0] = -r * s_pan
-        J[:, 1, 0] = r * c_pan
+        J = np.stack(jacobian_rows(np, *Q.T), axis=-1).reshape(-1, 3, 4)
         return J[0] if single else J
 
     def active_jacobian(self, q):
@@ -205,39 +196,86 @@ class Arm:
         inside = np.all((Q >= self.q_min - tol) & (Q <= self.q_max + tol), axis=-1)
         return bool(inside[0]) if single else inside
 
-    # -- inverse kinematics (the algorithms live in basketbro_edu.ik) --------------------------------
+    # -- inverse kinematics (the lesson and the algorithms live in basketbro_edu.ik) ----------------------
 
     def ik(self, p, q0=None, *, method="newton", tol=1e-10, max_iter=100, secondary=None, start="closed_form",
            restart=True):
-        """Solve fk(q) = p; see ``basketbro_edu.ik.solve``. Returns an ``IKResult``.
+        """Solve fk(q) = p (m) for one target; returns an ``IKResult`` (``basketbro_edu.ik``, parts 1 to 4).
 
         By default Newton (or DLS) starts from the closed-form solution nearest q0 (home unless given), so a
         reachable target is solved at once and ``method`` only matters for the polish. ``start="q0"`` runs
         Newton from q0 itself, as in the course report; it restarts once from the closed form when it stalls,
         unless ``restart=False``: that is the report's plain Newton, which can end "singular" or
         "max_iterations".
-        """
-        from . import ik
 
-        return ik.solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary, start=start,
-                        restart=restart)
+        Parameters
+        ----------
+        p: target tip position (3,) in m.
+        q0: start configuration (4,), home by default; with ``start="closed_form"`` Newton starts at the
+            closed-form solution nearest q0.
+        method: "newton" (pseudo-inverse, inverse for the locked arm) or "dls" (damped least squares,
+            damping ``ik.DLS_DAMPING``).
+        tol: tip error in m below which the solve has converged, in [1e-16, 1]; max_iter: iteration budget,
+            a whole number in [1, 10000] (so the work is bounded).
+        secondary: None, ``ik.toward_home(arm)``, ``ik.avoid_singularities(arm)`` or any callable
+            q -> (4,) gradient, projected into the null space of J. Free arm only (ValueError when locked).
+            The solve then also waits for the null-space step to fall below tol (best effort within
+            max_iter; the last ``ik.SETTLE_ITERATIONS`` are plain Newton so the tip settles).
+        start: "closed_form" (default) or "q0" (Newton from q0 itself, as in the course report).
+        restart: True or False: restart once from the closed form when Newton stalls.
+
+        ``iterates`` has shape (iterations + 1, 4): the start and every iterate (a restart counts as one).
+
+        >>> arm = Arm()
+        >>> result = arm.ik([1.0, 2.0, 0.5])
+        >>> result.reason, bool(result.error < 1e-10)
+        ('converged', True)
+        >>> arm.ik([6.0, 0.0, 0.0]).reason
+        'unreachable'
+        >>> newton = arm.ik([1.0, 2.0, 0.5], start="q0")   # plain Newton from home, as in the report
+        >>> newton.reason, newton.iterates.shape == (newton.iterations + 1, 4)
+        ('converged', True)
+        """
+        return ik._solve(self, p, q0, method=method, tol=tol, max_iter=max_iter, secondary=secondary, start=start,
+                         restart=restart)
 
     def ik_many(self, points, q0=None, *, method="newton", tol=1e-10, max_iter=100, start="closed_form",
                 restart=True):
-        """Vectorised IK over (N, 3) targets, the same step as ``ik``; see ``basketbro_edu.ik.solve_many``."""
-        from . import ik
+        """``ik`` for N targets at once, points (N, 3) in m (or (3,)); returns an ``IKBatch``.
 
-        return ik.solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter, start=start,
-                             restart=restart)
+        The same step as ``ik`` on stacked arrays, and the same pose for every target. q0 is None (home),
+        (4,) for every target or (N, 4). Unreachable rows get the pose nearest the target (its ``error`` is
+        how far outside the workspace the target lies), with reason "unreachable" and 0 iterations.
+
+        >>> batch = Arm().ik_many([[1.0, 2.0, 0.5], [0.0, 0.0, 6.0]])
+        >>> batch.reason.tolist(), batch.iterations.tolist()
+        (['converged', 'unreachable'], [0, 0])
+        """
+        return ik._solve_many(self, points, q0, method=method, tol=tol, max_iter=max_iter, start=start,
+                              restart=restart)
 
     def ik_solutions(self, p):
-        """The closed-form solution family of a target; see ``basketbro_edu.ik.solutions``."""
-        from . import ik
+        """The closed-form solution family of target p (m), an ``ik.SolutionFamily``.
 
-        return ik.solutions(self, p)
+        >>> family = Arm().ik_solutions([0.0, 3.0, 0.0])
+        >>> family.d_interval, family.default_d
+        ((1.0, 3.0), 2.0)
+        >>> family.at(3.0).round(6) + 0.0          # folded: elbow up and down coincide
+        array([[ 1.570796,  0.      ,  3.      , -3.141593],
+               [-1.570796, -3.141593,  3.      , -3.141593]])
+        >>> family.labels_at(3.0)
+        ('elbow down', 'flipped pan, elbow down')
+        """
+        return ik._family(self, p)
 
     def reachable(self, p):
-        """Exactly whether the tip can reach p within the position limits; see ``basketbro_edu.ik.reachable``."""
-        from . import ik
+        """Exactly whether the tip can reach p (m) within the joint limits: (3,) -> bool, (N, 3) -> (N,) bool.
 
-        return ik.reachable(self, p)
+        ``ik`` converges exactly where this is True (``basketbro_edu.ik``, part 1).
+
+        >>> Arm().reachable([0.0, 0.0, 5.0]), Arm(lock_prismatic=True).reachable([0.0, 0.0, 2.5])
+        (True, False)
+        >>> Arm().reachable([[1.0, 0.0, 0.0], [6.0, 0.0, 0.0]])
+        array([ True, False])
+        """
+        return ik._reachable_targets(self, p)

@@ -30,6 +30,22 @@ class IKResult:
 
 
 @dataclass(frozen=True)
+class IKBatch:
+    """The outcome of ``Arm.ik_many`` for N targets: ``q`` (N, 4), ``converged`` (N,) bool, ``error`` (N,) in m
+    (|fk(q) - p|), ``iterations`` (N,) int, ``reason`` (N,) str, each one of ``ik.REASONS``.
+
+    (``ik.SolutionFamily``, what ``Arm.ik_solutions`` returns, stays in ``ik``: it is not a plain record but
+    evaluates the closed form at any extension, ``family.at(d)``, which is that module's lesson.)
+    """
+
+    q: np.ndarray
+    converged: np.ndarray
+    error: np.ndarray
+    iterations: np.ndarray
+    reason: np.ndarray
+
+
+@dataclass(frozen=True)
 class Event:
     """Something that happened at time ``t`` (s) with the ball's centre at ``position`` (m).
 

@@ -5,7 +5,8 @@ tx(1), tx(q) (the prismatic joint), Ry (flipped), tx(1), with the same joint lim
 targets (fixed seed: random configurations inside the limits, through fk) are solved by
 
 - ``arm.ik`` (one call per target), ``arm.ik_many`` (one call for all, time / N),
-- ``ik.solve(..., start="q0")`` (plain Newton from home as in the course report, restart when stalled),
+- ``arm.ik(p, start="q0")`` and ``arm.ik_many(P, start="q0")`` (plain Newton from home as in the course
+  report, restart when stalled),
 - the toolbox's C++ ``ik_LM`` with a position-only mask [1, 1, 1, 0, 0, 0], from home, joint limits enforced.
 
 A solve succeeds when the tip is within 1e-10 m of the target AND q is inside the joint limits (checked here,
@@ -19,7 +20,7 @@ import time
 
 import numpy as np
 
-from basketbro_edu import Arm, ik
+from basketbro_edu import Arm
 
 N_TARGETS = 1000
 SEED = 2024
@@ -101,10 +102,10 @@ def main():
     rows.append(("arm.ik", t, Q))
     t, Q = time_batch(lambda P: arm.ik_many(P).q, P)
     rows.append(("arm.ik_many (time / N)", t, Q))
-    t, Q = time_each(lambda p: ik.solve(arm, p, start="q0").q, P)
-    rows.append(('ik.solve(start="q0")', t, Q))
-    t, Q = time_batch(lambda P: ik.solve_many(arm, P, start="q0").q, P, repeats=5)
-    rows.append(('ik.solve_many(start="q0") / N', t, Q))
+    t, Q = time_each(lambda p: arm.ik(p, start="q0").q, P)
+    rows.append(('arm.ik(start="q0")', t, Q))
+    t, Q = time_batch(lambda P: arm.ik_many(P, start="q0").q, P, repeats=5)
+    rows.append(('arm.ik_many(start="q0") / N', t, Q))
     solve_lm, problem = toolbox_solver(arm)
     if solve_lm is not None:
         solve_lm(P[0])
@@ -126,7 +127,7 @@ def main():
     else:
         single, batch = rows[0][1], rows[1][1]
         solved = all(success(arm, P, Q).all() for _, _, Q in rows[:2])
-        print(f"\ngoals (issue 2): 100% success {'met' if solved else 'MISSED'}; "
+        print(f"\ngoals: 100% success {'met' if solved else 'MISSED'}; "
               f"arm.ik <= ik_LM {'met' if single <= reference else 'MISSED'}; "
               f"ik_many >= 20x ik_LM {'met' if reference / batch >= 20 else 'MISSED'}")
 

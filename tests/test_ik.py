@@ -1,5 +1,8 @@
 """Specification of basketbro_edu.ik: reachability, the closed-form family, Newton / DLS, redundancy."""
 
+import ast
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -43,7 +46,7 @@ def test_round_trip_on_thousands_of_configurations(arm, method):
     if arm.lock_prismatic:
         Q[:, 2] = 0.0
     P = arm.fk(Q)
-    assert_solved(arm, P, ik.solve_many(arm, P, method=method))
+    assert_solved(arm, P, arm.ik_many(P, method=method))
 
 
 @pytest.mark.parametrize("arm", [FREE, LOCKED], ids=["free", "locked"])
@@ -53,7 +56,7 @@ def test_round_trip_newton_from_home_as_in_the_report(arm, method):
     Q = random_q(arm, 2000, seed=12)
     Q[:, 2] *= not arm.lock_prismatic
     P = arm.fk(Q)
-    batch = ik.solve_many(arm, P, method=method, start="q0")
+    batch = arm.ik_many(P, method=method, start="q0")
     assert_solved(arm, P, batch)
     assert np.median(batch.iterations) > 2  # it really iterated
 
@@ -65,7 +68,7 @@ def test_solve_round_trip_property(q, locked, start):
     if locked:
         q[2] = 0.0
     p = arm.fk(q)
-    result = ik.solve(arm, p, start=start)
+    result = arm.ik(p, start=start)
     assert isinstance(result, IKResult)
     assert result.reason == "converged" and result.converged
     assert np.linalg.norm(arm.fk(result.q) - p) < TOL and result.error < TOL
@@ -77,22 +80,32 @@ def test_solve_round_trip_property(q, locked, start):
 def test_single_and_batch_agree():
     Q = random_q(FREE, 50, seed=13)
     P = FREE.fk(Q)
-    batch = ik.solve_many(FREE, P, start="q0")
+    batch = FREE.ik_many(P, start="q0")
     for i in range(0, 50, 7):
-        single = ik.solve(FREE, P[i], start="q0")
+        single = FREE.ik(P[i], start="q0")
         np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
         assert single.iterations == batch.iterations[i]
 
 
-def test_arm_methods_delegate():
+def test_the_arm_methods_are_the_one_spelling_and_ik_does_not_import_the_arm():
     p = [1.0, -0.5, 0.7]
-    assert FREE.ik(p).reason == "converged" and np.allclose(FREE.ik(p).q, ik.solve(FREE, p).q)
-    assert FREE.ik_many([p, p]).q.shape == (2, 4)
+    assert FREE.ik(p).reason == "converged" and FREE.ik_many([p, p]).q.shape == (2, 4)
     assert FREE.reachable(p) and FREE.ik_solutions(p).reachable
+    for second_spelling in ("solve", "solve_many", "solutions", "reachable"):
+        assert not hasattr(ik, second_spelling)
+    package = Path(ik.__file__).parent
+    for module in ("arm", "ik", "_kernels", "urdf"):
+        tree = ast.parse((package / f"{module}.py").read_text(encoding="utf-8"))
+        imports = [node for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))]
+        assert all(node in tree.body for node in imports), f"{module} imports inside a function"
+        if module in ("ik", "_kernels"):
+            imported = {(node.module, alias.name) for node in imports if isinstance(node, ast.ImportFrom)
+                        for alias in node.names}
+            assert not any(name == "arm" or (source or "").endswith("arm") for source, name in imported), module
 
 
 def test_iterates_record_the_path_from_home():
-    result = ik.solve(FREE, [0.5, 1.5, 1.0], start="q0")
+    result = FREE.ik([0.5, 1.5, 1.0], start="q0")
     assert result.iterations > 2 and result.iterates.shape == (result.iterations + 1, 4)
     np.testing.assert_array_equal(result.iterates[0], FREE.home)
     errors = np.linalg.norm(FREE.fk(result.iterates) - [0.5, 1.5, 1.0], axis=1)
@@ -101,9 +114,44 @@ def test_iterates_record_the_path_from_home():
 
 def test_q0_picks_the_nearby_branch():
     p = [1.0, 0.0, 1.0]
-    family = ik.solutions(LOCKED, p)
+    family = LOCKED.ik_solutions(p)
     for branch in family.configurations:
-        np.testing.assert_allclose(ik.solve(LOCKED, p, q0=branch + 0.05).q, branch, atol=1e-9)
+        np.testing.assert_allclose(LOCKED.ik(p, q0=branch + 0.05).q, branch, atol=1e-9)
+
+
+@given(Q_STRATEGY, Q_STRATEGY, st.booleans(), st.sampled_from(["newton", "dls"]))
+def test_the_plain_lesson_step_is_the_step_the_fast_solver_takes(q0, q_target, locked, method):
+    # ik.newton_step / ik.dls_step (np.linalg, one q) against the closed-form batched kernel: replay every
+    # step of the solver's path from the iterate it was taken at. Where the joints that move (with d frozen
+    # at a limit: pan, tilt, elbow) are singular the step is ill-defined, and Newton stops there anyway.
+    arm = LOCKED if locked else FREE
+    q0, q_target = q0 * [1, 1, not locked, 1], q_target * [1, 1, not locked, 1]
+    p = arm.fk(q_target)
+    result = arm.ik(p, q0, start="q0", restart=False, method=method, max_iter=20)
+    plain = ik.newton_step if method == "newton" else ik.dls_step
+    for k in range(result.iterations):
+        q = result.iterates[k]
+        J = arm.jacobian(q)
+        if min(np.linalg.svd(J[:, columns], compute_uv=False)[-1] for columns in ([0, 1, 3], arm.active)) < 1e-3:
+            break
+        dq = plain(arm, q, p)
+        moved = ik.into_limits(arm, q + dq) - result.iterates[k + 1]
+        moved[[0, 1, 3]] = (moved[[0, 1, 3]] + np.pi) % (2 * np.pi) - np.pi  # the same angle, wrapped
+        assert np.all(np.abs(moved) <= 1e-9 * (1.0 + np.abs(dq).max())), (k, moved)
+
+
+def test_the_plain_steps_converge_like_the_report_says():
+    # Newton's step is exact to first order: the error falls quadratically; DLS stays finite where J is singular.
+    q, p = np.array([0.3, -0.8, 1.0, 1.2]), np.array([1.5, 1.0, 0.5])
+    errors = []
+    for _ in range(7):
+        errors.append(np.linalg.norm(FREE.fk(q) - p))
+        q = ik.into_limits(FREE, q + ik.newton_step(FREE, q, p))
+    assert errors[-1] < 1e-14 and all(errors[k + 1] < errors[k] ** 1.5 for k in range(2, 5))
+    straight = np.zeros(4)
+    assert np.all(np.isfinite(ik.dls_step(LOCKED, straight, [1.0, 1.0, 0.5])))
+    with pytest.raises(ValueError, match="^damping must be"):
+        ik.dls_step(FREE, straight, p, damping=-1.0)
 
 
 # -- reasons other than "converged" ------------------------------------------------------------------------
@@ -112,11 +160,11 @@ def test_q0_picks_the_nearby_branch():
 @pytest.mark.parametrize("arm, radius", [(FREE, 5.0), (LOCKED, 2.0)], ids=["free", "locked"])
 def test_unreachable_targets_are_refused_before_iterating(arm, radius):
     P = random_points(500, radius * (1 + 1e-12), 3 * radius, seed=14)
-    batch = ik.solve_many(arm, P)
+    batch = arm.ik_many(P)
     assert np.all(batch.reason == "unreachable") and not batch.converged.any()
     assert np.all(batch.iterations == 0) and np.all(batch.error > 0)
     assert not arm.reachable(P).any()
-    single = ik.solve(arm, P[0], start="q0")
+    single = arm.ik(P[0], start="q0")
     assert (single.reason, single.iterations, single.converged) == ("unreachable", 0, False)
     assert single.iterates.shape == (1, 4) and arm.within_limits(single.q)
 
@@ -132,26 +180,26 @@ def test_reachability_is_the_exact_shell():
     rho = np.linalg.norm(P, axis=1)
     np.testing.assert_array_equal(shell.reachable(P), (rho >= 1.0) & (rho <= 4.0))
     inside = shell.reachable(P)
-    batch = ik.solve_many(shell, P)
-    assert_solved(shell, P[inside], ik.solve_many(shell, P[inside]))
+    batch = shell.ik_many(P)
+    assert_solved(shell, P[inside], shell.ik_many(P[inside]))
     assert np.all(batch.reason[~inside] == "unreachable")
 
 
 def test_singular_start_without_restart_reports_singular():
     # Locked arm, elbow straight: det J = -a r sin(elbow) = 0, so Newton cannot take its first step.
     p, q0 = [1.0, 1.0, 0.5], [0.0, 0.0, 0.0, 0.0]
-    result = ik.solve(LOCKED, p, q0=q0, start="q0", restart=False)
+    result = LOCKED.ik(p, q0=q0, start="q0", restart=False)
     assert (result.reason, result.converged, result.iterations) == ("singular", False, 0)
-    assert ik.solve(LOCKED, p, q0=q0, start="q0").reason == "converged"  # the closed-form restart
+    assert LOCKED.ik(p, q0=q0, start="q0").reason == "converged"  # the closed-form restart
     # Damped least squares steps through the singular start.
-    assert ik.solve(LOCKED, p, q0=q0, start="q0", method="dls", restart=False).reason == "converged"
+    assert LOCKED.ik(p, q0=q0, start="q0", method="dls", restart=False).reason == "converged"
 
 
 def test_budget_exhausted_reports_max_iterations():
-    result = ik.solve(FREE, [-1.0, -2.0, 1.5], start="q0", max_iter=2, restart=False)
+    result = FREE.ik([-1.0, -2.0, 1.5], start="q0", max_iter=2, restart=False)
     assert (result.reason, result.converged, result.iterations) == ("max_iterations", False, 2)
     assert result.error > TOL and result.iterates.shape == (3, 4) and FREE.within_limits(result.q)
-    batch = ik.solve_many(FREE, [[-1.0, -2.0, 1.5]], start="q0", max_iter=2, restart=False)
+    batch = FREE.ik_many([[-1.0, -2.0, 1.5]], start="q0", max_iter=2, restart=False)
     assert batch.reason.tolist() == ["max_iterations"] and batch.iterations.tolist() == [2]
 
 
@@ -162,7 +210,7 @@ def test_budget_exhausted_reports_max_iterations():
 def test_every_branch_at_every_extension_reaches_the_target(arm):
     rng = np.random.default_rng(16)
     for p in random_points(300, 0.0, 5.0 if arm is FREE else 2.0, seed=17):
-        family = ik.solutions(arm, p)
+        family = arm.ik_solutions(p)
         lo, hi = family.d_interval
         assert family.reachable and lo <= hi
         for d in (lo, hi, rng.uniform(lo, hi), family.default_d):
@@ -175,7 +223,7 @@ def test_every_branch_at_every_extension_reaches_the_target(arm):
 
 def test_family_interval_and_flip_structure():
     p = np.array([1.2, -2.0, 2.5])  # |p| = 3.41 m: d from |p| - 2 to 3 m
-    family = ik.solutions(FREE, p)
+    family = FREE.ik_solutions(p)
     np.testing.assert_allclose(family.d_interval, (np.linalg.norm(p) - 2.0, 3.0))
     down, up, flip_down, flip_up = family.configurations
     assert family.labels == ("elbow down", "elbow up", "flipped pan, elbow down", "flipped pan, elbow up")
@@ -200,15 +248,15 @@ def test_family_interval_and_flip_structure():
 
 
 def test_family_on_the_pan_axis_uses_home_pan():
-    family = ik.solutions(FREE, [0.0, 0.0, -1.5])
+    family = FREE.ik_solutions([0.0, 0.0, -1.5])
     np.testing.assert_allclose(family.configurations[:2, 0], FREE.home[0])
     np.testing.assert_allclose(FREE.fk(family.configurations), np.tile([0.0, 0.0, -1.5], (4, 1)), atol=1e-12)
 
 
 def test_locked_family_and_unreachable_family():
-    family = ik.solutions(LOCKED, [0.3, 0.4, 1.0])
+    family = LOCKED.ik_solutions([0.3, 0.4, 1.0])
     assert family.d_interval == (0.0, 0.0) and np.all(family.configurations[:, 2] == 0.0)
-    empty = ik.solutions(LOCKED, [0.0, 0.0, 2.5])
+    empty = LOCKED.ik_solutions([0.0, 0.0, 2.5])
     assert not empty.reachable and empty.configurations.shape == (0, 4) and empty.at(0.0).shape == (0, 4)
 
 
@@ -217,9 +265,9 @@ def test_narrow_revolute_limits_keep_solutions_inside():
     Q = random_q(arm, 400, seed=18)
     P = arm.fk(Q)
     assert arm.reachable(P).all()
-    assert_solved(arm, P, ik.solve_many(arm, P))
+    assert_solved(arm, P, arm.ik_many(P))
     for p in P[:20]:
-        family = ik.solutions(arm, p)
+        family = arm.ik_solutions(p)
         assert np.all(arm.within_limits(family.configurations))
     assert not arm.reachable([-1.0, 0.0, 0.0])  # behind the arm: pan cannot turn there
 
@@ -278,7 +326,7 @@ def test_secondary_changes_the_solution_but_not_the_tip():
 
     for objective in (ik.toward_home(FREE), ik.avoid_singularities(FREE), lean):
         for p in interior_targets(20, seed=23):
-            plain, moved = ik.solve(FREE, p), ik.solve(FREE, p, secondary=objective)
+            plain, moved = FREE.ik(p), FREE.ik(p, secondary=objective)
             assert moved.reason == "converged" and np.linalg.norm(FREE.fk(moved.q) - p) < TOL
             assert FREE.within_limits(moved.q) and moved.iterates.shape == (moved.iterations + 1, 4)
             assert np.linalg.norm(moved.q - plain.q) > 1e-3  # it moved along the self-motion
@@ -288,8 +336,8 @@ def test_toward_home_moves_the_solution_toward_home():
     closer = []
     for p in interior_targets(40, seed=24):
         for start in ("closed_form", "q0"):
-            plain = ik.solve(FREE, p, start=start)
-            homeward = ik.solve(FREE, p, start=start, secondary=ik.toward_home(FREE, gain=0.5))
+            plain = FREE.ik(p, start=start)
+            homeward = FREE.ik(p, start=start, secondary=ik.toward_home(FREE, gain=0.5))
             closer.append(np.linalg.norm(homeward.q - FREE.home) < np.linalg.norm(plain.q - FREE.home) - 1e-6)
             # At the end the remaining pull toward home is perpendicular to the self-motion (a local optimum).
             if homeward.iterations < 100 - ik.SETTLE_ITERATIONS:
@@ -300,8 +348,8 @@ def test_toward_home_moves_the_solution_toward_home():
 def test_avoid_singularities_raises_manipulability():
     raised = []
     for p in interior_targets(40, seed=25):
-        plain = ik.solve(FREE, p)
-        lifted = ik.solve(FREE, p, secondary=ik.avoid_singularities(FREE, gain=0.1))
+        plain = FREE.ik(p)
+        lifted = FREE.ik(p, secondary=ik.avoid_singularities(FREE, gain=0.1))
         assert FREE.manipulability(lifted.q) >= FREE.manipulability(plain.q) - 1e-9
         raised.append(FREE.manipulability(lifted.q) > FREE.manipulability(plain.q) + 1e-3)
     assert np.mean(raised) > 0.9
@@ -309,14 +357,14 @@ def test_avoid_singularities_raises_manipulability():
 
 def test_secondary_gains_matter():
     p = interior_targets(1, seed=26)[0]
-    weak = ik.solve(FREE, p, secondary=ik.toward_home(FREE, gain=0.01), max_iter=10)
-    strong = ik.solve(FREE, p, secondary=ik.toward_home(FREE, gain=0.5), max_iter=10)
+    weak = FREE.ik(p, secondary=ik.toward_home(FREE, gain=0.01), max_iter=10)
+    strong = FREE.ik(p, secondary=ik.toward_home(FREE, gain=0.5), max_iter=10)
     assert np.linalg.norm(strong.q - FREE.home) < np.linalg.norm(weak.q - FREE.home)
 
 
 def test_secondary_on_the_locked_arm_is_refused():
     with pytest.raises(ValueError, match="^secondary needs the free arm"):
-        ik.solve(LOCKED, [1.0, 0.0, 0.5], secondary=ik.toward_home(LOCKED))
+        LOCKED.ik([1.0, 0.0, 0.5], secondary=ik.toward_home(LOCKED))
 
 
 # -- bad input ---------------------------------------------------------------------------------------------------
@@ -328,13 +376,13 @@ BAD_POINTS = [[1.0, 2.0], [np.nan, 0.0, 0.0], [np.inf, 0, 0], "abc", None, {"x":
 @pytest.mark.parametrize("bad", BAD_POINTS, ids=["short", "nan", "inf", "string", "none", "dict"])
 def test_bad_targets_are_rejected_by_name(bad):
     with pytest.raises(ValueError, match="^p must be"):
-        ik.solve(FREE, bad)
+        FREE.ik(bad)
     with pytest.raises(ValueError, match="^p must be"):
-        ik.solutions(FREE, bad)
+        FREE.ik_solutions(bad)
     with pytest.raises(ValueError, match="^p must be"):
-        ik.reachable(FREE, bad)
+        FREE.reachable(bad)
     with pytest.raises(ValueError, match="^points must be"):
-        ik.solve_many(FREE, bad if bad != [1.0, 2.0] else [[1.0, 2.0]])
+        FREE.ik_many(bad if bad != [1.0, 2.0] else [[1.0, 2.0]])
 
 
 @pytest.mark.parametrize(
@@ -356,27 +404,27 @@ def test_bad_targets_are_rejected_by_name(bad):
 )
 def test_bad_options_are_rejected_by_name(kwargs, name):
     with pytest.raises(ValueError, match=f"^{name} must"):
-        ik.solve(FREE, [1.0, 0.0, 0.5], **kwargs)
+        FREE.ik([1.0, 0.0, 0.5], **kwargs)
     with pytest.raises(ValueError, match=f"^{name} must"):
-        ik.solve_many(FREE, [[1.0, 0.0, 0.5]], **kwargs)
+        FREE.ik_many([[1.0, 0.0, 0.5]], **kwargs)
 
 
 def test_bad_secondary_and_gains_are_rejected_by_name():
     with pytest.raises(ValueError, match="^secondary must"):
-        ik.solve(FREE, [1.0, 0.0, 0.5], secondary="home")
+        FREE.ik([1.0, 0.0, 0.5], secondary="home")
     with pytest.raises(ValueError, match="^secondary must return"):
-        ik.solve(FREE, [3.0, 0.0, 0.5], secondary=lambda q: np.zeros(3))
+        FREE.ik([3.0, 0.0, 0.5], secondary=lambda q: np.zeros(3))
     with pytest.raises(ValueError, match="^secondary must return"):
-        ik.solve(FREE, [3.0, 0.0, 0.5], secondary=lambda q: np.full(4, np.nan))
+        FREE.ik([3.0, 0.0, 0.5], secondary=lambda q: np.full(4, np.nan))
     for objective in (ik.toward_home, ik.avoid_singularities):
         with pytest.raises(ValueError, match="^gain must"):
             objective(FREE, gain=0.0)
     with pytest.raises(ValueError, match="^q0 must"):
-        ik.solve_many(FREE, np.zeros((3, 3)) + 1.0, q0=np.zeros((2, 4)))
+        FREE.ik_many(np.zeros((3, 3)) + 1.0, q0=np.zeros((2, 4)))
     with pytest.raises(ValueError, match="^q must"):
         ik.null_space(FREE, [0.0, 0.0])
     with pytest.raises(ValueError, match="^d must"):
-        ik.solutions(FREE, [1.0, 0.0, 0.0]).at("long")
+        FREE.ik_solutions([1.0, 0.0, 0.0]).at("long")
 
 
 @pytest.mark.parametrize("locked", [False, True])
@@ -388,7 +436,7 @@ def test_targets_on_the_workspace_boundary_are_reachable(locked):
     Q = np.column_stack([rng.uniform(-3, 3, 500), rng.uniform(-3, 3, 500),
                          np.full(500, 0.0 if locked else 3.0), np.zeros(500)])
     P = arm.fk(Q)
-    batch = ik.solve_many(arm, P)
+    batch = arm.ik_many(P)
     assert_solved(arm, P, batch)
 
 
@@ -401,9 +449,9 @@ def test_single_and_batch_agree_from_the_closed_form_start(arm):
     # solve runs the closed form on floats, solve_many on arrays: the same formulas must give the same answers,
     # on the pan axis and outside the workspace too.
     P = np.vstack([random_points(300, 0.0, 5.5, seed=21), [[0.0, 0.0, 1.5], [0.0, 0.0, -0.7], [0.0, 0.0, 6.0]]])
-    batch = ik.solve_many(arm, P)
+    batch = arm.ik_many(P)
     for i, p in enumerate(P):
-        single = ik.solve(arm, p)
+        single = arm.ik(p)
         assert single.reason == batch.reason[i]
         np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
         assert single.iterations == batch.iterations[i]
@@ -414,12 +462,12 @@ def test_single_and_batch_agree_from_the_closed_form_start(arm):
 def test_an_unreachable_target_gets_the_nearest_pose_and_how_far_outside_it_lies(arm, radius):
     P = random_points(200, radius * 1.01, radius * 3.0, seed=31)
     rho = np.linalg.norm(P, axis=1)
-    batch = ik.solve_many(arm, P)
+    batch = arm.ik_many(P)
     assert np.all(batch.reason == "unreachable") and np.all(batch.iterations == 0)
     np.testing.assert_allclose(batch.error, rho - radius, atol=1e-9)
     np.testing.assert_allclose(arm.fk(batch.q), P * (radius / rho)[:, None], atol=1e-9)  # on the ray to p
     assert np.all(arm.within_limits(batch.q))
     for i in range(0, 200, 37):
-        single = ik.solve(arm, P[i])
+        single = arm.ik(P[i])
         assert single.reason == "unreachable" and abs(single.error - (rho[i] - radius)) < 1e-9
         np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
