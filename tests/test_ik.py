@@ -446,7 +446,7 @@ SHELL = Arm(q_min=[-np.pi, -np.pi, 1.0, -np.pi], q_max=[np.pi, np.pi, 2.0, np.pi
 
 @pytest.mark.parametrize("arm", [FREE, LOCKED, NARROW, SHELL], ids=["free", "locked", "narrow", "shell"])
 def test_single_and_batch_agree_from_the_closed_form_start(arm):
-    # solve runs the closed form on floats, solve_many on arrays: the same formulas must give the same answers,
+    # ik runs the closed form on floats, ik_many on arrays: the same formulas must give the same answers,
     # on the pan axis and outside the workspace too.
     P = np.vstack([random_points(300, 0.0, 5.5, seed=21), [[0.0, 0.0, 1.5], [0.0, 0.0, -0.7], [0.0, 0.0, 6.0]]])
     batch = arm.ik_many(P)
