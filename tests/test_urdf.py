@@ -67,6 +67,8 @@ def test_pinocchio_fk_and_jacobian_equal_the_arm(loaded, unit):
 def test_yourdfpy_fk_equals_the_arm(loaded, unit):
     arm, _, _, _, robot = loaded
     q = random_q(arm, unit)
+    # update_cfg skips a configuration close (np.allclose) to the previous one: start from another.
+    robot.update_cfg(moving(arm, q) + 1.0)
     robot.update_cfg(moving(arm, q))
     np.testing.assert_allclose(robot.get_transform(TIP_FRAME)[:3, 3], arm.fk(q), rtol=0, atol=1e-12)
 
