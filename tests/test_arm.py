@@ -165,6 +165,27 @@ def test_bad_arm_parameters_are_rejected_by_name(kwargs, name):
         Arm(**kwargs)
 
 
+NOT_NUMBERS = {"strings": ["0", "0", "0", "1"], "complex": np.array([0, 0, 0, 1]) + 1j,
+               "booleans": [True, False, False, True], "none": [0.0, None, 0.0, 1.0], "text": "0001"}
+
+
+@pytest.mark.parametrize("name", ["q_min", "q_max", "qdot_max", "home"])
+@pytest.mark.parametrize("bad", list(NOT_NUMBERS.values()), ids=list(NOT_NUMBERS))
+def test_arm_vectors_must_be_real_numbers(name, bad):
+    with pytest.raises(ValueError, match=rf"^{name} must be"):
+        Arm(**{name: bad})
+
+
+@pytest.mark.parametrize("bad", [np.array([0.1, 0.2, 0.3, 0.4]), [0.1, 0.2, 0.3, 0.4], (0.1, 0.2, 0.3, 0.4),
+                                 [0, 0, 0, 1], np.array([0, 0, 0, 1]), np.float32([0.1, 0.2, 0.3, 0.4])])
+def test_the_single_configuration_path_accepts_every_kind_of_vector_the_batch_path_does(bad):
+    # fk and jacobian take one q on Python floats: the result must not depend on how q was spelled.
+    q = np.asarray(bad, dtype=np.float64)
+    np.testing.assert_array_equal(FREE.fk(bad), FREE.fk(q[None])[0])
+    np.testing.assert_allclose(FREE.jacobian(bad), FREE.jacobian(q[None])[0], rtol=0, atol=1e-15)
+    assert FREE.fk(bad).shape == (3,) and FREE.jacobian(bad).shape == (3, 4)
+
+
 def test_limits_taken_from_another_arm_are_copied_not_shared():
     free = Arm()
     locked = Arm(lock_prismatic=True, q_min=free.q_min, q_max=free.q_max)
@@ -208,7 +229,7 @@ def test_velocity_ellipsoid_holds_the_tip_velocities_of_unit_joint_speed(q, lock
     big = lengths > 1e-6 * lengths[0]
     coords = (v @ axes)[:, big] / lengths[big]
     assert np.all(np.sum(coords**2, axis=1) <= 1.0 + 1e-9)
-    reach_major_axis = np.linalg.pinv(J) @ (lengths[0] * axes[:, 0])
+    reach_major_axis = np.linalg.pinv(J, rcond=1e-9) @ (lengths[0] * axes[:, 0])  # near-zero axes dropped
     assert np.isclose(np.linalg.norm(reach_major_axis), 1.0)
 
 
