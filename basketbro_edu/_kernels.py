@@ -48,6 +48,8 @@ class Floats:
     def where(condition, if_true, if_false):
         return if_true if condition else if_false
 
+    any = staticmethod(bool)
+
     @staticmethod
     def zeros_like(value):
         return 0.0
@@ -129,10 +131,11 @@ class Limits:
         self.d_min, self.d_max = float(arm.q_min[2]), float(arm.q_max[2])
         self.rho_min = UPPER_ARM + self.d_min - LOWER_ARM
         self.rho_max = UPPER_ARM + self.d_max + LOWER_ARM
-        # As Python floats for the closed form: home (4,), and the limits of (pan, tilt, elbow).
+        # As Python floats for the closed form: home (4,), and (low, high, a full turn or more) for pan, tilt
+        # and elbow.
         self.home = tuple(arm.home.tolist())
-        self.branch_min = tuple(arm.q_min[REVOLUTE].tolist())
-        self.branch_max = tuple((arm.q_max[REVOLUTE] + 1e-12).tolist())
+        self.windows = tuple((low, high, high - low >= TWO_PI - 1e-12)
+                             for low, high in zip(arm.q_min[REVOLUTE].tolist(), arm.q_max[REVOLUTE].tolist()))
 
 
 _LIMITS = weakref.WeakKeyDictionary()

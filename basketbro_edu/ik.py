@@ -8,8 +8,11 @@ student may change (``DLS_DAMPING``, ``SINGULAR_TOL``, ...). The batched fast pa
 1. **Reachability is geometry.** In the arm's plane the upper arm (length ``a = 1 + d``) and the lower arm
    (length 1) reach exactly the distances ``|a - 1| <= |p| <= a + 1`` from the shoulder. As ``a >= 1`` this is
    ``d <= |p| <= d + 2``, so over ``d`` in ``[d_min, d_max]`` the arm reaches ``d_min <= |p| <= d_max + 2``:
-   a ball of radius 5 m for the free arm, 2 m with the prismatic joint locked. ``arm.reachable`` and ``arm.ik``
-   decide "unreachable" from this, before any iteration.
+   a ball of radius 5 m for the free arm, 2 m with the prismatic joint locked. With revolute limits narrower
+   than a full turn the closed form of part 2 also has to fit them: each angle is a known function of d, so
+   the extensions where it does are intervals solved exactly (below), intersected with the limits of d.
+   ``arm.reachable`` and ``arm.ik`` decide "unreachable" from this, before any iteration, and agree on
+   every target: ``arm.ik`` converges exactly where ``arm.reachable`` is True.
 
 2. **The closed form.** With ``rho = |p|`` the law of cosines gives the elbow,
    ``cos(elbow) = (rho**2 - a**2 - 1) / (2 a)``, and the tilt is the direction of the target in the arm's plane
@@ -17,10 +20,18 @@ student may change (``DLS_DAMPING``, ``SINGULAR_TOL``, ...). The batched fast pa
    with ``h = hypot(x, y)``. Four branches follow: elbow up / down (the sign of the elbow), and the pan flip
    (``pan + pi`` with ``tilt -> pi - tilt`` and ``elbow -> -elbow``), which is the same physical pose reached with
    the upper arm swung over the top. For the free arm every ``d`` in ``[max(d_min, rho - 2), min(d_max, rho)]``
-   works (``arm.ik_solutions`` returns the interval and the branches at any ``d``). On the pan axis (``x = y = 0``)
-   the pan angle is free; we use ``arm.home[0]``. The closed form (and the fk check of its result) is written
-   once against a namespace ``xp`` and runs on (N,) numpy arrays for many targets or on Python floats with
-   the ``math`` module for one (``Floats``): same formula, no per-call numpy overhead for a single target.
+   reaches p (``arm.ik_solutions`` returns the interval and the branches at any ``d``). On the pan axis
+   (``x = y = 0``) the pan angle is free; we use ``arm.home[0]``.
+   Under joint limits, per branch: the elbow magnitude grows with d from 0 (straight) to pi (folded), so an
+   elbow window is an interval of a, ``a = -cos e + sqrt(rho^2 - sin^2 e)`` at its ends (``_elbow_bands``);
+   the angle beta at the shoulder, ``1 = a^2 + rho^2 - 2 a rho cos(beta)``, rises and falls with d, so a tilt
+   window is at most two intervals of a, between and outside the roots ``a = rho cos b -+ sqrt(1 - rho^2
+   sin^2 b)`` (``_tilt_bands``). The solver starts in the band nearest q0 and clips every angle into its limits,
+   so a value at a limit stays exactly at it.
+   The closed form (and the fk check of its result) is written once against a namespace ``xp`` and runs on
+   (N,) numpy arrays for many targets or on Python floats with the ``math`` module for one (``Floats``): same
+   formula, no per-call numpy overhead for a single target, and ``arm.ik`` and ``arm.ik_many`` return the same
+   pose.
 
 3. **Newton-Raphson and damped least squares.** Iterate ``q <- q + J_a^+ (p - fk(q))`` over the active joints,
    where for the free arm ``J^+ = J^T (J J^T)^-1`` (the minimum-norm step) and for the locked arm ``J_a`` is square
@@ -38,8 +49,9 @@ student may change (``DLS_DAMPING``, ``SINGULAR_TOL``, ...). The batched fast pa
    ``n = (0, -cos elbow, a sin elbow, a + cos elbow) / |.|`` (``J n = 0`` for every q). A secondary task adds
    ``N g`` with ``N = I - J^+ J`` to each step; to first order it leaves the tip still.
 
-Every returned q is inside the joint limits: revolute joints are wrapped into ``[q_min, q_min + 2 pi)`` (and
-clamped for limits narrower than a full turn), ``d`` is clamped, and for the locked arm ``d`` is exactly 0.
+Every returned q is inside the joint limits exactly (``arm.within_limits(q)`` with no tolerance): revolute
+joints are wrapped into ``[q_min, q_min + 2 pi)`` (and clamped for limits narrower than a full turn, see
+``into_limits``), ``d`` is clamped, and for the locked arm ``d`` is exactly 0.
 
 >>> from basketbro_edu import Arm
 >>> arm = Arm()
@@ -51,6 +63,7 @@ clamped for limits narrower than a full turn), ``d`` is clamped, and for the loc
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,8 +92,6 @@ END_MARGIN = 0.1
 #: Branches closer than this (rad) are one solution: at the straight or folded arm the elbow from arccos is
 #: only good to about sqrt(machine epsilon) (the tip to 1e-15 m), so "up" and "down" differ by ~1e-8 rad there.
 DUPLICATE_TOL = 1e-7
-#: For revolute limits narrower than a full turn, the closed form is searched at this many extensions d.
-D_GRID = 65
 
 
 _BRANCH_LABELS = ("elbow down", "elbow up", "flipped pan, elbow down", "flipped pan, elbow up")
@@ -90,12 +101,14 @@ _BRANCH_LABELS = ("elbow down", "elbow up", "flipped pan, elbow down", "flipped 
 class SolutionFamily:
     """Every joint vector that puts the tip at ``target`` (m), in closed form.
 
-    ``d_interval`` (lo, hi) in m is the set of extensions that reach the target (lo == hi == 0 when d is
-    locked). ``at(d)`` returns the discrete branches at extension d as a (K, 4) array: elbow down / up and the
-    pan flip of each, only those inside the joint limits, duplicates (elbow straight or folded) removed;
-    ``labels_at(d)`` names them. ``configurations`` and ``labels`` are ``at(default_d)`` with ``default_d``
-    the middle of ``d_interval``, the extension farthest from both the straight and the folded arm.
-    An unreachable target has ``reachable`` False, an empty family and ``d_interval`` (nan, nan).
+    ``d_bands`` are the intervals (lo, hi) in m of extensions at which some branch reaches the target inside
+    the joint limits, in order, and ``d_interval`` spans them (lo == hi == 0 when d is locked; with revolute
+    limits of a full turn there is one band, the whole interval). ``at(d)`` returns the discrete branches at
+    extension d as a (K, 4) array: elbow down / up and the pan flip of each, only those inside the joint
+    limits that reach the target, duplicates (elbow straight or folded) removed; ``labels_at(d)`` names them.
+    ``configurations`` and ``labels`` are ``at(default_d)`` with ``default_d`` the middle of the widest band
+    (with full turns, the extension farthest from both the straight and the folded arm).
+    An unreachable target has ``reachable`` False, an empty family, no bands and ``d_interval`` (nan, nan).
 
     >>> from basketbro_edu import Arm
     >>> family = Arm(lock_prismatic=True).ik_solutions([1.0, 0.0, 1.0])
@@ -113,6 +126,7 @@ class SolutionFamily:
     default_d: float
     configurations: np.ndarray
     labels: tuple
+    d_bands: tuple = ()
 
     def _branches(self, d):
         d = as_scalar(d, "d", "extension in metres")
@@ -122,8 +136,16 @@ class SolutionFamily:
         if not lo - 1e-12 <= d <= hi + 1e-12:
             raise ValueError(f"d must lie in the interval that reaches the target, [{lo}, {hi}] m, got {d!r}")
         d = min(max(d, lo), hi)
-        branches, valid = _branch_angles(Floats, limits(self.arm), *self.target.tolist(), d)
-        keep = [k for k in range(4) if valid is None or valid[k]]
+        x, y, z = self.target.tolist()
+        L = limits(self.arm)
+        branches, keep = [], []
+        rho = math.sqrt(x * x + y * y + z * z)
+        for k, (pan, pan_inside, psi, u, sign, _) in enumerate(_branch_bands(Floats, L, x, y, z, rho)):
+            angles = _branch_at(Floats, L, pan, psi, u, sign, x, y, z, d)
+            branches.append(angles)
+            if pan_inside and _kernels.tip_error(Floats, (angles[0], angles[1], d, angles[2]), (x, y, z))[2] \
+                    <= CLOSED_FORM_TOL:
+                keep.append(k)
         # Elbow straight or folded: "up" coincides with "down" (and their flips with each other).
         (_, tilt_down, elbow_down), (_, tilt_up, elbow_up) = branches[:2]
         twin = np.pi - (np.pi - np.array([tilt_down - tilt_up, elbow_down - elbow_up])) % TWO_PI
@@ -141,92 +163,201 @@ class SolutionFamily:
         return self._branches(d)[1]
 
 
-# -- geometry: joint limits, reachability, the closed form ---------------------------------------------------
+# -- geometry: joint limits, reachability, the closed form (parts 1 and 2) -------------------------------------
+#
+# Every function below is written once against a namespace xp: numpy for (N,) arrays of targets (Arm.ik_many,
+# Arm.reachable on many points), Floats (the math module) for the one target of Arm.ik.
+
+#: Rounding allowance on the workspace boundary, m.
+REACH_TOL = 1e-13
+#: A joint angle within this (rad) of a limit counts as at the limit; the closed form then clips it there,
+#: which moves the tip by at most LIMIT_TOL * 5 m, far below the 1e-10 m the solver promises.
+LIMIT_TOL = 1e-12
+#: For limits narrower than a full turn, a closed-form candidate whose tip is farther than this (m) from the
+#: target (rounding near a band of d that is a single point) does not count.
+CLOSED_FORM_TOL = 1e-11
+#: Scores (sums of three cosines) closer than this count as a tie: the first candidate wins, whichever of
+#: numpy or the math module rounded the last bit.
+SCORE_TOL = 1e-12
+
+# The four branches in the order of _BRANCH_LABELS: (pan flipped, sign of the elbow).
+_BRANCHES = ((False, 1.0), (False, -1.0), (True, -1.0), (True, 1.0))
+_EVERYWHERE = (-np.inf, np.inf)
+
+
+def _window(xp, angle, window):
+    """``(angle inside the joint's limits, inside)``: ``window`` is (low, high, full) for one revolute joint.
+
+    A full turn (high - low >= 2 pi): the angle wrapped into [low, low + 2 pi), never above high, and one
+    within LIMIT_TOL below low taken as low (rather than a turn later, whichever way the last bit rounded). Narrower:
+    the turn of the angle nearest the middle of [low, high]; ``inside`` where it lies within LIMIT_TOL of the
+    limits, and then it is clipped into them, so a value at a limit stays exactly at it.
+    """
+    low, high, full = window
+    if full:
+        turn = (angle - low) % TWO_PI
+        return xp.minimum(low + xp.where(turn > TWO_PI - LIMIT_TOL, 0.0, turn), high), True
+    middle = 0.5 * (low + high)
+    angle = middle + ((angle - middle + np.pi) % TWO_PI - np.pi)
+    inside = (angle >= low - LIMIT_TOL) & (angle <= high + LIMIT_TOL)
+    return xp.minimum(xp.maximum(angle, low), high), inside
 
 
 def _d_interval(xp, L, rho):
-    """Extensions d (m) that reach distance rho: |a - 1| <= rho <= a + 1 with a = 1 + d, i.e. rho - 2 <= d <= rho."""
+    """Extensions d (m) that reach distance rho: |a - 1| <= rho <= a + 1 with a = 1 + d, i.e. rho - 2 <= d <= rho,
+    within the limits of d (for a rho on the workspace boundary up to rounding, the end it touches)."""
     lo = rho - UPPER_ARM - LOWER_ARM
     hi = rho + LOWER_ARM - UPPER_ARM
-    return xp.maximum(lo, L.d_min), xp.minimum(hi, L.d_max)
+    return (xp.minimum(xp.maximum(lo, L.d_min), L.d_max), xp.minimum(xp.maximum(hi, L.d_min), L.d_max))
 
 
-def _branch_angles(xp, L, x, y, z, d):
-    """The four closed-form branches for targets (x, y, z) (m) at extensions d (m) (module docstring, part 2).
+def _arcs(xp, low, high, a, b):
+    """The angles in [a, b] (b - a < 2 pi) that equal one in [low, high] (narrower than 2 pi) up to whole turns:
+    two intervals, the first turn of the window at or after a and the one before it; empty ones have lo > hi."""
+    start = a + (low - a) % TWO_PI
+    end = start + (high - low)
+    return (start, xp.minimum(end, b)), (a, xp.minimum(end - TWO_PI, b))
 
-    Columns are floats (xp = ``Floats``) or (N,) arrays (xp = numpy). Returns ``(branches, valid)``:
-    ``branches`` holds one (pan, tilt, elbow) per branch in the order of ``_BRANCH_LABELS``, each wrapped into
-    [q_min, q_min + 2 pi); ``valid`` says per branch whether it is inside revolute limits narrower than a full
-    turn (None when every branch is inside).
+
+def _elbow_bands(xp, L, rho, sign):
+    """Extensions d where the elbow ``sign * e(d)`` lies within its limits: 1 or 2 intervals (lo, hi) in m.
+
+    ``e(d)`` is the law-of-cosines angle, ``cos e = (rho^2 - a^2 - l^2) / (2 a l)`` with a = 1 + d: it grows
+    with d from 0 (straight, d = rho - 2) to pi (folded, d = rho). So e in [e1, e2] is exactly
+    a in [a(e1), a(e2)], the positive root a(e) = -l cos e + sqrt(rho^2 - l^2 sin^2 e).
     """
+    low, high, full = L.windows[2]
+    if full:
+        return (_EVERYWHERE,)
+    low, high = (low, high) if sign > 0 else (-high, -low)
+    l = LOWER_ARM
+    bands = []
+    for e1, e2 in _arcs(xp, low - LIMIT_TOL, high + LIMIT_TOL, 0.0, np.pi):
+        # sqrt(rho^2 - l^2 sin^2 e) = sqrt(l^2 c^2 - l^2 + rho^2), but accurate near the straight and folded arm.
+        lo = -l * xp.cos(e1) + xp.sqrt(xp.maximum(rho * rho - (l * xp.sin(e1)) ** 2, 0.0)) - UPPER_ARM
+        hi = -l * xp.cos(e2) + xp.sqrt(xp.maximum(rho * rho - (l * xp.sin(e2)) ** 2, 0.0)) - UPPER_ARM
+        bands.append((xp.where(e1 <= e2, lo, np.inf), hi))
+    return tuple(bands)
+
+
+def _tilt_bands(xp, L, psi, rho, sign):
+    """Extensions d where the tilt ``psi - sign * beta(d)`` lies within its limits: up to 4 intervals in m.
+
+    ``psi`` is the direction of the target in the arm's plane, ``beta`` the angle at the shoulder between the
+    upper arm and the target, in [0, pi/2] (a >= 1 >= l). From l^2 = a^2 + rho^2 - 2 a rho cos(beta):
+    beta >= b1 exactly where a lies between the roots a = rho cos b1 -+ sqrt(l^2 - rho^2 sin^2 b1), and
+    beta <= b2 exactly where a lies outside the roots for b2 (everywhere if they are not real). A target
+    within ``REACH_TOL`` of the shoulder is reached by the folded arm at any tilt: no band there.
+    """
+    low, high, full = L.windows[1]
+    if full:
+        return (_EVERYWHERE,)
+    low, high = (psi - high, psi - low) if sign > 0 else (low - psi, high - psi)
+    l2 = LOWER_ARM * LOWER_ARM
+    bands = []
+    for b1, b2 in _arcs(xp, low - LIMIT_TOL, high + LIMIT_TOL, 0.0, 0.5 * np.pi):
+        disc1 = l2 - (rho * xp.sin(b1)) ** 2
+        root1 = xp.sqrt(xp.maximum(disc1, 0.0))
+        near1 = xp.where((disc1 >= 0.0) & (b1 <= b2), rho * xp.cos(b1) - root1, np.inf)
+        far1 = rho * xp.cos(b1) + root1
+        disc2 = l2 - (rho * xp.sin(b2)) ** 2
+        root2 = xp.sqrt(xp.maximum(disc2, 0.0))
+        near2 = xp.where(disc2 > 0.0, rho * xp.cos(b2) - root2, np.inf)
+        far2 = xp.where(disc2 > 0.0, rho * xp.cos(b2) + root2, np.inf)
+        bands.append((near1 - UPPER_ARM, xp.minimum(far1, near2) - UPPER_ARM))
+        bands.append((xp.maximum(near1, far2) - UPPER_ARM, far1 - UPPER_ARM))
+    at_shoulder = rho <= REACH_TOL
+    return tuple((xp.where(at_shoulder, -np.inf, lo), xp.where(at_shoulder, np.inf, hi)) for lo, hi in bands)
+
+
+def _branch_bands(xp, L, x, y, z, rho):
+    """For each of the four branches: ``(pan, pan inside, psi, u, sign, bands)`` with ``bands`` the intervals of d
+    (m) where the branch lies inside every joint limit (exact: the intersections of part 2's intervals)."""
     h = xp.hypot(x, y)
-    a = UPPER_ARM + d
-    # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
-    cos_elbow = (h * h + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
-    cos_elbow = xp.minimum(xp.maximum(cos_elbow, -1.0), 1.0)
-    elbow = xp.arccos(cos_elbow)
-    beta = xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * cos_elbow)
     phi = xp.arctan2(z, h)
     pan = xp.where(h == 0.0, L.home[0], xp.arctan2(y, x))  # on the pan axis any pan works: use home's
-    # Each angle wrapped into [q_min, q_min + 2 pi) once; the branches share them.
-    pan_low, tilt_low, elbow_low = L.branch_min
-    pan, flipped = _turn(pan, pan_low), _turn(pan + np.pi, pan_low)
-    down, up = _turn(elbow, elbow_low), _turn(-elbow, elbow_low)
-    branches = ((pan, _turn(phi - beta, tilt_low), down),  # elbow down
-                (pan, _turn(phi + beta, tilt_low), up),  # elbow up
-                (flipped, _turn(np.pi - phi + beta, tilt_low), up),  # the pan flips: tilt -> pi - tilt
-                (flipped, _turn(np.pi - phi - beta, tilt_low), down))
-    if L.full_turns:
-        return branches, None
-    high = L.branch_max
-    return branches, [(pan <= high[0]) & (tilt <= high[1]) & (elbow <= high[2]) for pan, tilt, elbow in branches]
+    D = _d_interval(xp, L, rho)
+    out = []
+    for flipped, sign in _BRANCHES:
+        # The pan flip: pan + pi, and the target seen from the other side of the plane, (-h, z) at pi - phi.
+        pan_k, pan_inside = _window(xp, pan + np.pi if flipped else pan, L.windows[0])
+        psi, u = (np.pi - phi, -h) if flipped else (phi, h)
+        # Each band exact, and widened by REACH_TOL: a band that is a single point (a joint at a limit with the
+        # arm straight or folded) can round to empty, and near those poses a LIMIT_TOL of angle is far less
+        # than an ulp of d. ``_nearest`` checks the tip of what it builds in a widened band.
+        bands = []
+        for e in _elbow_bands(xp, L, rho, sign):
+            for t in _tilt_bands(xp, L, psi, rho, sign):
+                lo, hi = xp.maximum(e[0], t[0]), xp.minimum(e[1], t[1])
+                bands.append((xp.maximum(lo, D[0]), xp.minimum(hi, D[1]),
+                              xp.maximum(lo - REACH_TOL, D[0]), xp.minimum(hi + REACH_TOL, D[1])))
+        out.append((pan_k, pan_inside, psi, u, sign, bands))
+    return out
 
 
-def _turn(angle, low):
-    """An angle (rad) wrapped into [low, low + 2 pi)."""
-    return low + (angle - low) % TWO_PI
+def _branch_at(xp, L, pan, psi, u, sign, x, y, z, d):
+    """One branch at extension d: ``(pan, tilt, elbow)``, each angle brought inside its limits.
+
+    The target is (u, z) in the arm's plane, in direction psi. The elbow from the law of cosines, the tilt
+    from that elbow, ``tilt = psi - atan2(l sin elbow, a + l cos elbow)``, then the elbow again from the tilt,
+    pointing the lower arm from the elbow point at the target: where a limit clipped the tilt (arccos is
+    poor near the straight and folded arm, where its rounding moves the tilt most) the lower arm still
+    aims at the target, and the tip misses it only by the rounding of d. Where a limit clipped an angle by
+    more than that, the tip misses the target: the callers check it (``CLOSED_FORM_TOL``).
+    """
+    a = UPPER_ARM + d
+    # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
+    cos_elbow = (x * x + y * y + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
+    elbow = _window(xp, sign * xp.arccos(xp.minimum(xp.maximum(cos_elbow, -1.0), 1.0)), L.windows[2])[0]
+    tilt = psi - xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * xp.cos(elbow))
+    tilt = _window(xp, tilt, L.windows[1])[0]
+    elbow = xp.arctan2(z - a * xp.sin(tilt), u - a * xp.cos(tilt)) - tilt
+    return pan, tilt, _window(xp, elbow, L.windows[2])[0]
+
+
+def _seed(xp, rho, lo, hi, q0_d):
+    """Where in the band [lo, hi] of d to start: q0's extension clamped into it, kept ``END_MARGIN`` (or a quarter
+    of the band, if shorter) inside an end where the arm would be straight (d = rho - 2) or folded (d = rho)."""
+    margin = xp.minimum(0.25 * (hi - lo), END_MARGIN)
+    lo_seed = xp.maximum(rho - (UPPER_ARM + LOWER_ARM) + margin, lo)
+    hi_seed = xp.minimum(rho + (LOWER_ARM - UPPER_ARM) - margin, hi)
+    return xp.minimum(xp.maximum(xp.minimum(xp.maximum(q0_d, lo_seed), hi_seed), lo), hi)
 
 
 def _nearest(xp, arm, L, x, y, z, rho, q0):
     """The closed-form solution nearest q0 for targets (x, y, z) at distance rho: ``((pan, tilt, d, elbow),
     found)``, columns as floats (xp = ``Floats``) or (N,) arrays (xp = numpy); q0 is (pan, tilt, d, elbow).
 
-    d is q0's extension clamped into the reaching interval, kept ``END_MARGIN`` (or a quarter of the interval,
-    if shorter) inside an end where the arm would be straight or folded; among the branches the one nearest
-    q0 on the circle (largest sum of cos(q_i - q0_i) over pan, tilt, elbow) wins, the first on a tie.
-    For revolute limits narrower than a full turn, ``D_GRID`` more extensions across the interval are tried
-    too, and ``found`` is False where no branch lies inside the limits.
+    In every band of every branch (``_branch_bands``) d starts at ``_seed`` (in a band that rounded to empty,
+    at the middle of its widened band); among these candidates the one nearest q0 on the circle (largest sum
+    of cos(q_i - q0_i) over pan, tilt, elbow) wins, the first on a tie (within ``SCORE_TOL``). For revolute
+    limits narrower than a full turn a candidate counts only if its tip is within ``CLOSED_FORM_TOL`` of the
+    target; ``found`` is False where no candidate is.
     """
     q0_pan, q0_tilt, q0_d, q0_elbow = q0
-    if arm.lock_prismatic:
-        candidates = [0.0]
-    else:
-        lo, hi = _d_interval(xp, L, rho)
-        margin = xp.minimum(0.25 * (hi - lo), END_MARGIN)
-        # Away from the straight end (d = rho - 2) and the folded end (d = rho), not from the limits.
-        lo_seed = xp.maximum(rho - (UPPER_ARM + LOWER_ARM) + margin, L.d_min)
-        hi_seed = xp.minimum(rho + (LOWER_ARM - UPPER_ARM) - margin, L.d_max)
-        candidates = [xp.minimum(xp.maximum(q0_d, lo_seed), hi_seed)]
-        if not L.full_turns:
-            candidates += [lo + (hi - lo) * s for s in _D_STEPS]
-    best_score = None
-    for d in candidates:
-        branches, valid = _branch_angles(xp, L, x, y, z, d)
-        for k, (pan, tilt, elbow) in enumerate(branches):
-            score = xp.cos(pan - q0_pan) + xp.cos(tilt - q0_tilt) + xp.cos(elbow - q0_elbow)
-            if valid is not None:
-                score = xp.where(valid[k], score, -np.inf)
-            if best_score is None:
-                best_score, best = score, (pan, tilt, d, elbow)
+    best_score = best = None
+    for pan, pan_inside, psi, u, sign, bands in _branch_bands(xp, L, x, y, z, rho):
+        for lo, hi, wide_lo, wide_hi in bands:
+            exact = lo <= hi
+            exists = pan_inside & (wide_lo <= wide_hi)
+            if not xp.any(exists):
+                continue
+            d = xp.where(exists, xp.where(exact, _seed(xp, rho, lo, hi, q0_d), 0.5 * (wide_lo + wide_hi)), L.d_min)
+            pan_k, tilt, elbow = _branch_at(xp, L, pan, psi, u, sign, x, y, z, d)
+            if not L.full_turns:
+                exists = exists & (_kernels.tip_error(xp, (pan_k, tilt, d, elbow), (x, y, z))[2] <= CLOSED_FORM_TOL)
+            score = xp.where(exists, xp.cos(pan_k - q0_pan) + xp.cos(tilt - q0_tilt) + xp.cos(elbow - q0_elbow),
+                             -np.inf)
+            if best is None:
+                best_score, best = score, (pan_k, tilt, d, elbow)
             else:
-                better = score > best_score
+                better = score > best_score + SCORE_TOL
                 best_score = xp.where(better, score, best_score)
-                best = (xp.where(better, pan, best[0]), xp.where(better, tilt, best[1]),
+                best = (xp.where(better, pan_k, best[0]), xp.where(better, tilt, best[1]),
                         xp.where(better, d, best[2]), xp.where(better, elbow, best[3]))
+    if best is None:
+        return q0, xp.zeros_like(rho) > 0.0
     return best, best_score > -np.inf
-
-
-_D_STEPS = np.linspace(0.0, 1.0, D_GRID).tolist()
 
 
 def _nearest_solution(arm, P, Q0, rho):
@@ -237,19 +368,20 @@ def _nearest_solution(arm, P, Q0, rho):
     return q, found
 
 
-#: Rounding allowance on the workspace boundary, m.
-REACH_TOL = 1e-13
-
-
 def _reachable(xp, arm, L, x, y, z):
-    """Reachability and the distance rho (m) of targets (x, y, z): floats (xp = ``Floats``) or (N,) arrays."""
+    """Reachability and the distance rho (m) of targets (x, y, z): floats (xp = ``Floats``) or (N,) arrays.
+
+    Within the shell ``d_min <= |p| <= d_max + 2`` (part 1), and for revolute limits narrower than a full turn
+    also a branch inside the limits at some d: a band of ``_branch_bands`` whose closed form ``_nearest``
+    builds. Exact, up to the rounding allowances ``REACH_TOL``, ``LIMIT_TOL`` and ``CLOSED_FORM_TOL``.
+    """
     rho = xp.sqrt(x * x + y * y + z * z)
     # A target computed as fk of a boundary pose (elbow straight, d at a limit) can land a few ulps outside:
     # REACH_TOL absorbs that rounding, far below the 1e-10 m the solver promises.
     inside = (rho >= L.rho_min - REACH_TOL) & (rho <= L.rho_max + REACH_TOL)
-    if not L.full_turns:
-        inside = inside & _nearest(xp, arm, L, x, y, z, rho, L.home)[1]
-    return inside, rho
+    if L.full_turns or not xp.any(inside):
+        return inside, rho
+    return inside & _nearest(xp, arm, L, x, y, z, rho, L.home)[1], rho
 
 
 def _closest_reachable(xp, arm, L, x, y, z, rho, q0):
@@ -263,8 +395,6 @@ def _closest_reachable(xp, arm, L, x, y, z, rho, q0):
     scale = rho_near / xp.maximum(rho, 1e-300)
     x_near = xp.where(rho > 0.0, x * scale, rho_near)  # a target at the shoulder: the ray along +x
     (pan, tilt, d, elbow), found = _nearest(xp, arm, L, x_near, y * scale, z * scale, rho_near, q0)
-    if found is None:
-        return pan, tilt, d, elbow
     return tuple(xp.where(found, a, b) for a, b in zip((pan, tilt, d, elbow), q0))
 
 
@@ -274,27 +404,35 @@ def _reachable_rows(arm, P):
 
 
 def _reachable_targets(arm, p):
-    """``Arm.reachable``: (3,) -> bool, (N, 3) -> (N,) bool.
-
-    The test is ``d_min <= |p| <= d_max + 2`` (module docstring, part 1). For revolute limits narrower than a
-    full turn it also requires a closed-form branch inside the limits, searched on a grid of ``D_GRID``
-    extensions (exact for the locked arm, whose d is fixed).
-    """
+    """``Arm.reachable``: (3,) -> bool, (N, 3) -> (N,) bool (``_reachable``)."""
     P, single = as_batch(p, "p", 3, "target position in metres")
-    inside = _reachable_rows(arm, P)[0]
-    return bool(inside[0]) if single else inside
+    if single:
+        return bool(_reachable(Floats, arm, limits(arm), *P[0].tolist())[0])
+    return _reachable_rows(arm, P)[0]
 
 
 def _family(arm, p):
     """``Arm.ik_solutions``: the closed-form solution family of target p (m), a ``SolutionFamily`` (part 2)."""
     target = as_vector(p, "p", 3, "target position in metres")
     L = limits(arm)
-    inside, rho = _reachable(Floats, arm, L, *target.tolist())
+    x, y, z = target.tolist()
+    inside, rho = _reachable(Floats, arm, L, x, y, z)
     if not inside:
         empty = np.empty((0, 4))
-        return SolutionFamily(arm, target, False, (np.nan, np.nan), np.nan, empty, ())
-    lo, hi = _d_interval(Floats, L, rho)
-    family = SolutionFamily(arm, target, True, (lo, hi), 0.5 * (lo + hi), None, ())
+        return SolutionFamily(arm, target, False, (np.nan, np.nan), np.nan, empty, (), ())
+    bands = sorted((lo, hi) if lo <= hi else (wide_lo, wide_hi)
+                   for _, pan_inside, _, _, _, branch in _branch_bands(Floats, L, x, y, z, rho)
+                   for lo, hi, wide_lo, wide_hi in branch if pan_inside and wide_lo <= wide_hi)
+    merged = [list(bands[0])]
+    for lo, hi in bands[1:]:
+        if lo <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi)
+        else:
+            merged.append([lo, hi])
+    d_bands = tuple((lo, hi) for lo, hi in merged)
+    widest = max(d_bands, key=lambda band: band[1] - band[0])
+    family = SolutionFamily(arm, target, True, (d_bands[0][0], d_bands[-1][1]), 0.5 * (widest[0] + widest[1]),
+                            None, (), d_bands)
     configurations, labels = family._branches(family.default_d)
     object.__setattr__(family, "configurations", configurations)
     object.__setattr__(family, "labels", labels)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, note, settings
 from hypothesis import strategies as st
 
 from basketbro_edu import Arm, IKResult, ik
@@ -471,3 +471,101 @@ def test_an_unreachable_target_gets_the_nearest_pose_and_how_far_outside_it_lies
         single = arm.ik(P[i])
         assert single.reason == "unreachable" and abs(single.error - (rho[i] - radius)) < 1e-9
         np.testing.assert_allclose(single.q, batch.q[i], atol=1e-12)
+
+
+# -- any joint limits: reachability is exact and the solver agrees with it --------------------------------------
+
+
+@st.composite
+def limited_arms(draw):
+    """An arm, free or locked, with random (often narrow, sometimes zero-width) limits and a home inside them."""
+    locked = draw(st.booleans())
+    low, width = [], []
+    for joint in range(4):
+        if joint == 2:
+            lo = draw(st.sampled_from([0.0, 0.5]) | st.floats(0.0, 3.0))
+            low.append(lo)
+            width.append(draw(st.sampled_from([0.0, 3.0 - lo]) | st.floats(0.0, 3.0 - lo)))
+        else:
+            low.append(draw(st.sampled_from([-np.pi, 0.0, 1.0]) | st.floats(-4.0, 4.0)))
+            width.append(draw(st.sampled_from([0.0, 2 * np.pi]) | st.floats(0.0, 7.0)))
+    q_min = np.array(low)
+    q_max = q_min + width
+    if locked:
+        q_min[2] = q_max[2] = 0.0
+    unit = np.array(draw(st.tuples(*[st.sampled_from([0.0, 1.0]) | st.floats(0.0, 1.0)] * 4)))
+    return Arm(lock_prismatic=locked, q_min=q_min, q_max=q_max, home=inside(q_min, q_max, unit))
+
+
+def inside(q_min, q_max, unit):
+    """The joint vector at fractions ``unit`` of the way from q_min to q_max, rounding kept inside."""
+    return np.minimum(q_min + unit * (q_max - q_min), q_max)
+
+
+UNIT_Q = st.tuples(*[st.sampled_from([0.0, 0.5, 1.0]) | st.floats(0.0, 1.0)] * 4).map(np.array)
+
+
+def assert_agrees_with_reachable(arm, p):
+    """ik converged == reachable; a converged q inside the limits exactly, on the target; ik == ik_many."""
+    result, batch = arm.ik(p), arm.ik_many([p])
+    assert result.converged == arm.reachable(p) == bool(arm.reachable(np.array([p]))[0]), result.reason
+    assert arm.within_limits(result.q) and arm.within_limits(batch.q[0])  # exactly, tol = 0
+    assert result.reason == batch.reason[0]
+    same = result.q - batch.q[0]
+    same[[0, 1, 3]] = (same[[0, 1, 3]] + np.pi) % (2 * np.pi) - np.pi  # the same pose: angles up to whole turns
+    np.testing.assert_allclose(same, 0.0, rtol=0, atol=1e-12)
+    if result.converged:
+        assert np.linalg.norm(arm.fk(result.q) - p) < TOL
+        assert not arm.lock_prismatic or result.q[2] == 0.0
+    return result
+
+
+@settings(max_examples=300, deadline=None)
+@given(limited_arms(), UNIT_Q)
+def test_every_pose_inside_any_limits_is_reachable_and_solved_inside_them(arm, unit):
+    q = inside(arm.q_min, arm.q_max, unit)
+    note(f"q_min={arm.q_min.tolist()}, q_max={arm.q_max.tolist()}, home={arm.home.tolist()}, q={q.tolist()}")
+    assert arm.reachable(arm.fk(q))
+    assert_agrees_with_reachable(arm, arm.fk(q))
+
+
+@settings(max_examples=300, deadline=None)
+@given(limited_arms(), st.tuples(*[st.floats(-5.5, 5.5)] * 3).map(np.array))
+def test_reachable_and_ik_agree_on_any_target_under_any_limits(arm, p):
+    assert_agrees_with_reachable(arm, p)
+
+
+@settings(max_examples=100, deadline=None)
+@given(limited_arms(), st.floats(0.0, 5.0), st.sampled_from([0.0, 1e-300, 1e-15, 1e-9, 1e-3]))
+def test_near_the_pan_axis_ik_and_ik_many_agree(arm, z, offset):
+    assert_agrees_with_reachable(arm, np.array([offset, -offset, z]))
+    assert_agrees_with_reachable(arm, np.array([0.0, offset, -z]))
+
+
+def test_a_joint_exactly_at_its_limit_stays_there():
+    arm = Arm(lock_prismatic=True, q_min=[0, 0, 0, 1], q_max=[1, 1, 0, 2], home=[0, 0, 0, 1])
+    result = assert_agrees_with_reachable(arm, arm.fk([0, 0, 0, 1]))
+    assert result.converged and result.q[3] == 1.0
+    assert assert_agrees_with_reachable(arm, arm.fk([0, 0, 0, 1.0625])).converged
+
+
+def test_narrow_revolute_limits_find_the_band_of_extensions_that_fits():
+    arm = Arm(q_min=[0, 0, 0, 0.125], q_max=[1, 1, 2, 0.25], home=[0, 0, 0, 0.125])
+    p = arm.fk([0.5, 0.5, 0.5, 0.1875])
+    assert arm.reachable(p) and assert_agrees_with_reachable(arm, p).converged
+    family = arm.ik_solutions(p)
+    assert family.reachable and family.d_bands[0][0] <= 0.5 <= family.d_bands[-1][1]
+    assert np.all(arm.within_limits(family.configurations)) and len(family.configurations) >= 1
+    np.testing.assert_allclose(arm.fk(family.configurations), np.tile(p, (len(family.configurations), 1)),
+                               atol=1e-12)
+
+
+def test_solutions_at_the_limits_are_inside_them_to_the_last_bit():
+    arm = Arm(lock_prismatic=True, q_min=[0, 2, 0, 0], q_max=[1, 3, 0, 1], home=[0, 2, 0, 0])
+    corners = np.array([[pan, tilt, 0.0, elbow] for pan in (0.0, 1.0) for tilt in (2.0, 3.0) for elbow in (0.0, 1.0)])
+    Q = np.vstack([corners, random_q(arm, 200, seed=41)])
+    P = arm.fk(Q)
+    batch = arm.ik_many(P)
+    assert_solved(arm, P, batch)
+    for p in P:
+        assert assert_agrees_with_reachable(arm, p).converged
