@@ -176,6 +176,9 @@ LIMIT_TOL = 1e-12
 #: For limits narrower than a full turn, a closed-form candidate whose tip is farther than this (m) from the
 #: target (rounding near a band of d that is a single point) does not count.
 CLOSED_FORM_TOL = 1e-11
+#: Closer than this (m) to the shoulder the closed form aims the lower arm at the target from the elbow point
+#: (``_branch_at``): there cos(elbow) rounds to -1 and the law of cosines alone misplaces the tip by up to |p|.
+AIM_RADIUS = 1e-6
 #: Scores (sums of three cosines) closer than this count as a tie: the first candidate wins, whichever of
 #: numpy or the math module rounded the last bit.
 SCORE_TOL = 1e-12
@@ -299,20 +302,29 @@ def _branch_at(xp, L, pan, psi, u, sign, x, y, z, d):
     """One branch at extension d: ``(pan, tilt, elbow)``, each angle brought inside its limits.
 
     The target is (u, z) in the arm's plane, in direction psi. The elbow from the law of cosines, the tilt
-    from that elbow, ``tilt = psi - atan2(l sin elbow, a + l cos elbow)``, then the elbow again from the tilt,
-    pointing the lower arm from the elbow point at the target: where a limit clipped the tilt (arccos is
-    poor near the straight and folded arm, where its rounding moves the tilt most) the lower arm still
-    aims at the target, and the tip misses it only by the rounding of d. Where a limit clipped an angle by
+    from that elbow, ``tilt = psi - atan2(l sin elbow, a + l cos elbow)``; for tilt limits narrower than a
+    full turn (and next to the shoulder, ``AIM_RADIUS``) the elbow again from the tilt, pointing the lower
+    arm from the elbow point at the target: where a limit clipped the tilt (arccos is poor near the straight
+    and folded arm, where its rounding moves the tilt most) the lower arm still aims at the target, and the
+    tip misses it only by the rounding of d. Where a limit clipped an angle by
     more than that, the tip misses the target: the callers check it (``CLOSED_FORM_TOL``).
     """
     a = UPPER_ARM + d
     # Law of cosines: rho^2 = a^2 + l^2 + 2 a l cos(elbow), l = LOWER_ARM.
     cos_elbow = (x * x + y * y + z * z - a * a - LOWER_ARM * LOWER_ARM) / (2.0 * LOWER_ARM * a)
-    elbow = _window(xp, sign * xp.arccos(xp.minimum(xp.maximum(cos_elbow, -1.0), 1.0)), L.windows[2])[0]
-    tilt = psi - xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * xp.cos(elbow))
+    cos_elbow = xp.minimum(xp.maximum(cos_elbow, -1.0), 1.0)
+    e = xp.arccos(cos_elbow)
+    elbow = _window(xp, sign * e, L.windows[2])[0]
+    if L.windows[2][2]:  # a full turn: the elbow is never clipped
+        tilt = psi - sign * xp.arctan2(LOWER_ARM * xp.sin(e), a + LOWER_ARM * cos_elbow)
+    else:
+        tilt = psi - xp.arctan2(LOWER_ARM * xp.sin(elbow), a + LOWER_ARM * xp.cos(elbow))
     tilt = _window(xp, tilt, L.windows[1])[0]
-    elbow = xp.arctan2(z - a * xp.sin(tilt), u - a * xp.cos(tilt)) - tilt
-    return pan, tilt, _window(xp, elbow, L.windows[2])[0]
+    aimed = _window(xp, xp.arctan2(z - a * xp.sin(tilt), u - a * xp.cos(tilt)) - tilt, L.windows[2])[0]
+    if not L.windows[1][2]:  # the tilt may have been clipped
+        return pan, tilt, aimed
+    # Within AIM_RADIUS of the shoulder cos(elbow) rounds to -1 and arccos loses the tilt: aim there too.
+    return pan, tilt, xp.where(x * x + y * y + z * z < AIM_RADIUS * AIM_RADIUS, aimed, elbow)
 
 
 def _seed(xp, rho, lo, hi, q0_d):
