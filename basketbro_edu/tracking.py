@@ -163,12 +163,15 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
     else:
         calm = np.zeros(n, dtype=bool)
     if calm.any():
-        ideal = track(arm, state[calm, 0], [(c, g[calm, 0], g[calm, 1]) for c, g in zip(steps, targets)], rate=rate,
-                      tracking="ideal", order=order, record=record)
-        q_end[calm], qdot_end[calm] = ideal.q_end, ideal.qdot_end
-        if record:  # inside the limits already, but for rounding
-            Q[calm] = np.clip(ideal.q, arm.q_min, arm.q_max)
-            Qdot[calm] = np.clip(ideal.qdot, -np.asarray(arm.qdot_max), arm.qdot_max)
+        for s, goal in enumerate(targets):  # the ideal segments end exactly on their targets
+            q_end[calm, s], qdot_end[calm, s] = goal[calm, 0], goal[calm, 1]
+        if record:
+            Qc, Qdotc = np.empty((int(calm.sum()), K, 4)), np.empty((int(calm.sum()), K, 4))
+            Qc[:, 0], Qdotc[:, 0] = state[calm, 0], 0.0
+            _follow_ideal(state[calm], steps, [g[calm] for g in targets], dt, order, Qc, Qdotc)
+            # inside the limits already, but for rounding
+            Q[calm] = np.clip(Qc, arm.q_min, arm.q_max)
+            Qdot[calm] = np.clip(Qdotc, -np.asarray(arm.qdot_max), arm.qdot_max)
     rest = np.flatnonzero(~calm)
     if len(rest):
         part = _follow_clamped(arm, state[rest], steps, [g[rest] for g in targets], dt, order, clamp, record)
