@@ -4,7 +4,9 @@
 
 Goals: ``plan_shot`` on the default shot at most 5 ms (median), ``simulate_shot`` at least 1,000 times faster than
 its 9 s of motion, the 2,500-hoop make map (the planner's search, the tracker and the flight check of every hoop)
-at most 0.5 s. Prints a table with the ratios and whether each goal is met.
+at most 0.5 s. Prints a table with the ratios and whether each goal is met, judged on the median CPU time of the
+process (the 2-core machine is shared: the wall-clock column grows with the others' load, the CPU column much
+less).
 """
 
 import statistics
@@ -22,12 +24,18 @@ PLAN_GOAL, SIMULATE_GOAL, MAP_GOAL = 5e-3, 1000.0, 0.5
 
 
 def median_of(function, repeat):
-    times = []
+    """Median CPU time of the process per call, s (and the wall-clock median, kept in WALL)."""
+    cpu, wall = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        cpu.append(time.process_time() - start_cpu)
+        wall.append(time.perf_counter() - start)
+    WALL.append(statistics.median(wall))
+    return statistics.median(cpu)
+
+
+WALL = []
 
 
 def benchmark_hoops():
@@ -45,23 +53,24 @@ def main():
         simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)  # warm up imports and caches
         for strategy in ("planned", "fixed"):
             t = median_of(lambda: plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy), 41)
-            rows.append((f"plan_shot, {strategy}", mode, t, REAL_MOTION / t))
+            rows.append((f"plan_shot, {strategy}", mode, t, WALL[-1], REAL_MOTION / t))
             if strategy == "planned":
                 goals.append((f"plan_shot ({mode}) <= {PLAN_GOAL * 1e3:g} ms", t <= PLAN_GOAL,
                               f"{t * 1e3:.1f} ms, {PLAN_GOAL / t:.1f}x under the goal"))
             t = median_of(lambda: simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy),
                           41)
-            rows.append((f"simulate_shot, {strategy}", mode, t, REAL_MOTION / t))
+            rows.append((f"simulate_shot, {strategy}", mode, t, WALL[-1], REAL_MOTION / t))
             if strategy == "planned":
                 goals.append((f"simulate_shot ({mode}) >= {SIMULATE_GOAL:,.0f}x real time",
                               REAL_MOTION / t >= SIMULATE_GOAL, f"{REAL_MOTION / t:,.0f}x"))
         t = median_of(lambda: make_map(arm, court.DEFAULT_RELEASE, hoops), 5)
         made = (make_map(arm, court.DEFAULT_RELEASE, hoops).outcome == "made").mean()
-        rows.append((f"make_map, {len(hoops):,} hoops ({made:.0%} made)", mode, t, len(hoops) * REAL_MOTION / t))
+        rows.append((f"make_map, {len(hoops):,} hoops ({made:.0%} made)", mode, t, WALL[-1],
+                     len(hoops) * REAL_MOTION / t))
         goals.append((f"make_map ({mode}) <= {MAP_GOAL:g} s", t <= MAP_GOAL, f"{t:.2f} s, {MAP_GOAL / t:.1f}x under"))
-    print(f"{'what':<40} {'arm':<7} {'time (median)':>14} {'x real time':>12}")
-    for what, mode, t, ratio in rows:
-        print(f"{what:<40} {mode:<7} {t * 1e3:>11.1f} ms {ratio:>12,.0f}")
+    print(f"{'what':<40} {'arm':<7} {'CPU (median)':>13} {'wall (median)':>14} {'x real time':>12}")
+    for what, mode, t, wall, ratio in rows:
+        print(f"{what:<40} {mode:<7} {t * 1e3:>10.1f} ms {wall * 1e3:>11.1f} ms {ratio:>12,.0f}")
     print()
     for what, met, value in goals:
         print(f"goal {what:<42} {'met' if met else 'MISSED':<7} ({value})")
