@@ -318,3 +318,17 @@ def test_basketbro_shoot_prints_the_make_margin(tmp_path, capsys):
     assert cli.main(["shoot", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "make margin: release speed x0.9" in out and "launch angle -" in out and "rim clearance" in out
+
+
+def test_the_shot_lab_shows_the_make_margin_and_lists_the_strategies_of_the_registry(monkeypatch, tmp_path):
+    from basketbro_edu.strategies import STRATEGIES
+    from basketbro_edu.viz.widgets import ShotLab
+
+    monkeypatch.chdir(tmp_path)  # the server-less page is written below the working directory
+    lab = ShotLab(backend="static")
+    try:
+        assert list(lab.strategy.options) == list(STRATEGIES)
+        lab.shoot()
+        assert "make margin: release speed x0.9" in lab.diagnosis.value
+    finally:
+        lab.close()
