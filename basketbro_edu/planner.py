@@ -27,15 +27,23 @@ Release strategies (``basketbro_edu.strategies``, the registry ``STRATEGIES``; t
 - "clean_entry": the least speed whose entry angle clears ``ballistics.CLEAN_ENTRY_ANGLE``;
   these three release in the configuration Newton-Raphson finds from home (the report's) with the
   minimum-norm joint velocity ``qdot_rel = J^+ v0``;
-- "planned" (default): searches flight times across the clean-entry interval, every closed-form IK branch
-  (``arm.ik_solutions``) at extensions across the prismatic interval, and the null-space component of qdot_rel,
-  and checks the **whole** motion (not only the release instant) against the position and velocity limits.
+- "planned" (default): lets the ball's flight decide. It tries flight times from the flattest entry that can
+  go in to the longest flight (``strategies.lob_sweep``: lobs included), every closed-form IK branch
+  (``arm.ik_solutions``) at extensions across the prismatic interval plus the report's own release, and the
+  null-space component of qdot_rel, and checks the **whole** motion (not only the release instant) against the
+  position and velocity limits. The flight times are tried in order of their make margin (``make_margin``: the
+  widest release-speed margin among throws that tolerate a degree of launch-angle error first); the first one
+  with a candidate within the limits whose ideal ball goes in (``flight.fly_outcomes``, exact) is kept, with its
+  candidate of lowest peak joint-speed ratio. A hoop without one is searched again on ``FINE_SAMPLES`` flight
+  times (flat, rim-touching ones included: a rattle that goes in counts); only then is it infeasible, with the
+  reason that binds (``_explain``: a speed limit, a position limit, no clean entry within the limits, the rim
+  in the way at every flight time).
 
 For the free arm ``qdot_rel = J^+ v0 + s n`` (n the unit null vector): ``null_space_speed`` chooses s to
 minimise max_i |qdot_i| / qdot_max_i exactly, then s is clipped into the interval (linear constraints) that
-keeps the cocked and follow-through poses inside the position limits. Among the plans that pass, the planner keeps the one with the
-lowest peak joint-speed ratio over the whole motion (with ``secondary="home"``: the release configuration
-closest to home, in fractions of each joint's range).
+keeps the cocked and follow-through poses inside the position limits (with ``secondary="home"`` the
+planner keeps the release configuration closest to home, in fractions of each joint's range, among those that
+pass).
 
 ``secondary="home"`` (the report's section 6: a pull toward home) means, for the free arm, the null-space
 pull ``ik.toward_home`` in the Newton-Raphson release and ``HOME_GAIN`` along n in qdot_rel ("fixed",
@@ -51,7 +59,9 @@ than a ball radius above the floor (a ball could not pass through it). ``hoop.ai
 Whatever the strategy, the planner then predicts the outcome (``predict``) by executing the chosen motion with
 the same deterministic tracker (``tracking.track``) and flight (``flight.fly``, ``flight.fly_outcomes``) as
 ``shot.simulate_shot``, so ``expected_outcome`` is by construction the simulated outcome, and ``feasible``
-means: the planned motion is within every limit, the tracker never clamped, and the ball went in.
+means: the planned motion is within every limit, the tracker never clamped, and the ball went in. (A throw the
+search already flew from its ideal release, executed without a clamp so that it leaves in that very state, is
+not flown a second time.)
 """
 
 from __future__ import annotations
