@@ -56,28 +56,22 @@ class Floats:
 
 
 def joint_floats(q):
-    """``(pan, tilt, d, elbow)`` as Python floats when q is one finite float64 (4,) array or a list / tuple
-    of four finite floats; None otherwise (the caller then runs the full check of ``_checks``).
+    """``[pan, tilt, d, elbow]`` as Python floats when q is one float64 (4,) array or a list / tuple of four
+    floats; None otherwise (the caller then runs the full check of ``_checks``).
 
-    This is the cheap front door of the single-configuration path: a few type tests instead of the array
-    conversion, with the same verdict (anything it does not pass goes to the full check)."""
+    The cheap front door of the single-configuration path: a few type tests instead of the array
+    conversion. The caller checks finiteness on its result: anything not passed goes to the full check.
+    """
     kind = type(q)
     if kind is np.ndarray:
-        if q.dtype is not _FLOAT64 or q.shape != (4,):
-            return None
-        values = q.tolist()
+        if q.dtype is _FLOAT64 and q.shape == (4,):
+            return q.tolist()
     elif (kind is list or kind is tuple) and len(q) == 4:
-        values = q
-        for value in values:
+        for value in q:
             if type(value) is not float:
                 return None
-    else:
-        return None
-    pan, tilt, d, elbow = values
-    # x * 0.0 is 0.0 for a finite x and nan for inf or nan: the sum is 0.0 exactly when all four are finite.
-    if pan * 0.0 + tilt * 0.0 + d * 0.0 + elbow * 0.0 != 0.0:
-        return None
-    return pan, tilt, d, elbow
+        return q
+    return None
 
 
 def plane(xp, tilt, d, elbow):
@@ -87,9 +81,10 @@ def plane(xp, tilt, d, elbow):
     ``z = a sin t + sin(t + e)`` its height (``arm.py``'s module docstring). Floats (xp = ``Floats``) or
     arrays (xp = numpy).
     """
+    cos, sin = xp.cos, xp.sin
     a = UPPER_ARM + d
-    c_t, s_t = xp.cos(tilt), xp.sin(tilt)
-    c_te, s_te = xp.cos(tilt + elbow), xp.sin(tilt + elbow)
+    c_t, s_t = cos(tilt), sin(tilt)
+    c_te, s_te = cos(tilt + elbow), sin(tilt + elbow)
     return a, c_t, s_t, c_te, s_te, a * c_t + LOWER_ARM * c_te, a * s_t + LOWER_ARM * s_te
 
 
@@ -110,7 +105,7 @@ def jacobian_rows(xp, pan, tilt, d, elbow):
     l_s, l_c = LOWER_ARM * s_te, LOWER_ARM * c_te
     return (-r * s_pan, -z * c_pan, c_t * c_pan, -l_s * c_pan,
             r * c_pan, -z * s_pan, c_t * s_pan, -l_s * s_pan,
-            xp.zeros_like(r), r, s_t, l_c)
+            r - r, r, s_t, l_c)  # r - r: a 0.0, or an array of zeros
 
 
 # -- joint limits --------------------------------------------------------------------------------------------

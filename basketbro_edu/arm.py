@@ -24,7 +24,10 @@ import numpy as np
 
 from . import ik
 from ._checks import JOINT_VECTOR, as_batch, as_flag, as_scalar, as_vector
-from ._kernels import D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, UPPER_ARM, Floats, jacobian_rows, joint_floats, tip
+from ._kernels import (D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, UPPER_ARM, Floats, jacobian_rows, joint_floats,
+                       tip)
+
+_FLOAT64 = np.dtype(np.float64)
 
 # The arm's dimensions and joint names (JOINT_NAMES, JOINT_UNITS, UPPER_ARM = LOWER_ARM = 1 m, D_MAX = 3 m) are
 # defined in basketbro_edu._kernels, beside the formulas that use them, and are public here.
@@ -110,9 +113,14 @@ class Arm:
         >>> Arm().fk([np.pi / 2, 0.0, 1.0, 0.0]).round(12)
         array([0., 3., 0.])
         """
-        floats = joint_floats(q)
+        floats = q.tolist() if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,) else joint_floats(q)
         if floats is not None:
-            return np.array(tip(Floats, *floats))
+            try:
+                p = tip(Floats, *floats)
+            except ValueError:  # math.cos of an infinity: the full check below names it
+                p = None
+            if p is not None and p[0] - p[0] == 0.0:  # finite: r cos(pan) involves every joint
+                return np.array(p)
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         p = np.stack(tip(np, *Q.T), axis=-1)
         return p[0] if single else p
@@ -130,9 +138,16 @@ class Arm:
                [2., 0., 0., 0.],
                [0., 2., 0., 1.]])
         """
-        floats = joint_floats(q)
+        floats = q.tolist() if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,) else joint_floats(q)
         if floats is not None:
-            return np.array(jacobian_rows(Floats, *floats)).reshape(3, 4)
+            try:
+                rows = jacobian_rows(Floats, *floats)
+            except ValueError:  # math.cos of an infinity: the full check below names it
+                rows = None
+            if rows is not None and rows[0] - rows[0] == 0.0:  # finite: -r sin(pan) involves every joint
+                J = np.fromiter(rows, np.float64, 12)
+                J.shape = (3, 4)
+                return J
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         J = np.stack(jacobian_rows(np, *Q.T), axis=-1).reshape(-1, 3, 4)
         return J[0] if single else J
