@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import court
-from .._checks import (FPS_RANGE, MAX_COORDINATE, MAX_SAMPLES, REPETITIONS_RANGE, as_arm, as_batch, as_count, as_flag,
-                       as_position, as_scalar, as_vector)
+from .._checks import (FPS_RANGE, JOINT_VECTOR, MAX_COORDINATE, MAX_SAMPLES, REPETITIONS_RANGE, as_arm, as_batch,
+                       as_count, as_flag, as_position, as_scalar, as_vector)
 from ..arm import LOWER_ARM, UPPER_ARM, Arm
 from . import as_hoop, as_shot_result
 from .windows import BACKENDS, StaticWindow, _meshcat, as_page_path, choose_backend, start_live_window, write_page  # noqa: F401
@@ -334,8 +334,7 @@ class Scene:
 
     def set_configuration(self, q):
         """Pose the arm at joint vector q (rad, rad, m, rad)."""
-        q = as_vector(q, "q", 4, "joint vector (theta_pan rad, theta_tilt rad, d m, theta_elbow rad)",
-                      bound=MAX_COORDINATE)
+        q = as_vector(q, "q", 4, JOINT_VECTOR, bound=MAX_COORDINATE)
         pose(self.vis, q)
         self.q = q
 
