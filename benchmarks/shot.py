@@ -65,7 +65,7 @@ def main():
                               REAL_MOTION / t >= SIMULATE_GOAL, f"{REAL_MOTION / t:,.0f}x"))
         t = median_of(lambda: make_map(arm, court.DEFAULT_RELEASE, hoops), 5)
         made = (make_map(arm, court.DEFAULT_RELEASE, hoops).outcome == "made").mean()
-        rows.append((f"make_map, {len(hoops):,} hoops ({made:.0%} made)", mode, t, WALL[-1],
+        rows.append((f"make_map, {len(hoops):,} hoops ({made:.1%} made)", mode, t, WALL[-1],
                      len(hoops) * REAL_MOTION / t))
         goals.append((f"make_map ({mode}) <= {MAP_GOAL:g} s", t <= MAP_GOAL, f"{t:.2f} s, {MAP_GOAL / t:.1f}x under"))
     print(f"{'what':<40} {'arm':<7} {'CPU (median)':>13} {'wall (median)':>14} {'x real time':>12}")

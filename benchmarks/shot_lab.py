@@ -1,4 +1,4 @@
-"""Benchmark: how fast the shot lab answers, headless, against the way it used to draw a shot.
+"""Benchmark: how fast the shot lab answers, headless, against a naive redraw.
 
     python benchmarks/shot_lab.py
 
@@ -11,10 +11,10 @@ packed and handed to the widget channel):
   at most 50 ms);
 - one teach-pendant slider move.
 
-The peers are the previous lab's steps, run in the same process: for Shoot, a fresh ``plot_joints``
-figure laid out by constrained layout and saved as PNG, and the throw built key by key through meshcat's
-``Animation`` API; for a slider move (which then showed no verdict, only on release), the markers redrawn
-and the whole standalone page (about 1 MB) rewritten for the view to reload. Prints medians and the ratios.
+The peer is a naive redraw, run in the same process: for Shoot, a fresh ``plot_joints`` figure laid out
+by constrained layout and saved as PNG, and the throw built key by key through meshcat's ``Animation`` API;
+for a slider move (with no verdict), the markers redrawn and the whole standalone page (about 1 MB)
+rewritten for a view to reload. Prints medians and the ratios.
 """
 
 import io
@@ -53,7 +53,7 @@ def watched(panel):
     return panel
 
 
-def previous_shot(scene, arm):
+def naive_shot(scene, arm):
     """The shot as the lab drew it before: simulate, a new joint figure and its PNG, the animation key by key."""
     import meshcat.animation
 
@@ -71,7 +71,7 @@ def previous_shot(scene, arm):
     scene.vis.set_animation(animation)
 
 
-def previous_marker_move(scene, page, hoop_x):
+def naive_marker_move(scene, page, hoop_x):
     """A marker slider as the lab handled it before: redraw the markers, rewrite the page the view reloads."""
     scene.set_release(court.DEFAULT_RELEASE)
     scene.set_hoop([hoop_x, 0.0, court.DEFAULT_HOOP[2]])
@@ -83,26 +83,26 @@ def main():
     lab.shoot()  # warm up: imports, fonts, the first full draw of the joint figure
     shoot = median_ms(lab.shoot)
     peer_scene = Scene(backend="static")
-    previous_shot(peer_scene, Arm())
-    previous = median_ms(lambda: previous_shot(peer_scene, Arm()), 7)
+    naive_shot(peer_scene, Arm())
+    naive = median_ms(lambda: naive_shot(peer_scene, Arm()), 7)
 
     values = iter([4.0, 4.5] * REPEAT)
     slider = median_ms(lambda: setattr(lab.hoop_sliders[0], "value", next(values)))
     with tempfile.TemporaryDirectory() as folder:
         values = iter([4.0, 4.5] * REPEAT)
-        previous_move = median_ms(lambda: previous_marker_move(peer_scene, Path(folder) / "lab.html", next(values)))
+        naive_move = median_ms(lambda: naive_marker_move(peer_scene, Path(folder) / "lab.html", next(values)))
     verdict = median_ms(lab.verdict)
     pendant = watched(JointSliders(Arm(), backend="static"))
     angles = iter([0.3, 0.6] * REPEAT)
     pendant_move = median_ms(lambda: setattr(pendant.sliders[1], "value", next(angles)))
-    print(f"{'what (median, headless)':<58} {'time':>10} {'goal':>8} {'vs previous':>12}")
+    print(f"{'what (median, headless)':<58} {'time':>10} {'goal':>8} {'vs naive':>12}")
     print(f"{'Shoot, default shot: outcome, plot and 3D view updated':<58} {shoot:>7.1f} ms {'150 ms':>8} "
-          f"{previous / shoot:>10.1f}x")
-    print(f"{'  previous drawing (new figure + PNG, key-by-key animation)':<58} {previous:>7.1f} ms")
+          f"{naive / shoot:>10.1f}x")
+    print(f"{'  naive redraw (new figure + PNG, key-by-key animation)':<58} {naive:>7.1f} ms")
     print(f"{'hoop slider moved: markers redrawn and verdict line updated':<58} {slider:>7.1f} ms {'50 ms':>8} "
-          f"{previous_move / slider:>10.1f}x")
+          f"{naive_move / slider:>10.1f}x")
     print(f"{'  of which the verdict (plan_shot only)':<58} {verdict:>7.1f} ms")
-    print(f"{'  previous move (markers redrawn, 1 MB page rewritten, no verdict)':<66} {previous_move:.1f} ms")
+    print(f"{'  naive move (markers redrawn, 1 MB page rewritten, no verdict)':<66} {naive_move:.1f} ms")
     print(f"{'teach-pendant slider moved: arm redrawn, tip text updated':<58} {pendant_move:>7.1f} ms")
 
 

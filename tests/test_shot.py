@@ -1,4 +1,4 @@
-"""Whole shots: the issue's claims on thousands of random configurations (batched), ShotResult, make maps."""
+"""Whole shots: the README's claims on thousands of random configurations (batched), ShotResult, make maps."""
 
 import numpy as np
 import pytest

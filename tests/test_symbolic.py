@@ -90,7 +90,7 @@ def test_positive_tilt_raises_the_upper_arm_and_positive_elbow_raises_the_forear
     assert fk([0.0, 0.0, 0.0, 0.1])[2] < fk([0.0, 0.1, 0.0, 0.0])[2]  # elbow lifts only the forearm
 
 
-def test_fk_expr_is_the_issue_formula():
+def test_fk_expr_is_the_readme_formula():
     pan, tilt, d, elbow = symbolic.symbols()
     assert all(s.is_real for s in (pan, tilt, d, elbow))
     r = (1 + d) * sp.cos(tilt) + sp.cos(tilt + elbow)

@@ -19,7 +19,7 @@ PREDICTIONS = (
      "the planner picks the flight time and the null-space speed for the limits it has: how close to a limit "
      "was the default shot (its diagnosis above)?"),
     ("the locked arm at a hoop 8 m away", dict(lock_prismatic=True), court.DEFAULT_RELEASE, [8.0, 0.0, 1.55],
-     "the locked arm has no extension to share the work: at 3.7 m its elbow already ran at 75 % of its limit, "
+     "the locked arm has no extension to share the work: at 3.7 m its elbow already ran at most of its limit (section 3 prints the share), "
      "and a farther hoop needs a faster ball"),
     ("the free arm releasing straight above the shoulder, at (0, 0, 3.5)", {}, [0.0, 0.0, 3.5],
      court.DEFAULT_HOOP, "(0, 0, 3.5) is inside the 5 m workspace, but it is on the pan axis: what happens to J "

@@ -252,18 +252,6 @@ def choose_backend(backend: str = "auto") -> str:
 # -- pages ---------------------------------------------------------------------------------------
 
 
-def output_page(name: str) -> Path:
-    """Where a notebook's static page goes: ``_output/<notebook>_<name>.html`` relative to the kernel's folder.
-
-    The notebook's name comes from ``$JPY_SESSION_NAME`` (set by Jupyter Server 2) when known, so two
-    notebooks in one folder do not overwrite each other's pages.
-    """
-    session = os.environ.get("JPY_SESSION_NAME", "")
-    prefix = f"{Path(session).stem}_" if session else ""
-    return Path("_output") / f"{prefix}{name}.html"
-
-
-
 def as_page_path(path, name: str = "path") -> Path:
     """``path`` as a ``Path`` to a file to be written: a str or ``os.PathLike`` that is not a folder.
 
