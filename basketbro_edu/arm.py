@@ -24,8 +24,8 @@ import numpy as np
 
 from . import ik
 from ._checks import JOINT_VECTOR, as_batch, as_flag, as_scalar, as_vector
-from ._kernels import (D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, UPPER_ARM, Floats, jacobian_rows, joint_floats,
-                       tip)
+from ._kernels import (D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, REVOLUTE, UPPER_ARM, Floats, jacobian_rows,
+                       joint_floats, tip)
 
 _FLOAT64 = np.dtype(np.float64)
 
@@ -40,9 +40,15 @@ DEFAULT_Q_MAX = np.array([np.pi, np.pi, D_MAX, np.pi])
 
 #: Default velocity limits (rad/s, rad/s, m/s, rad/s): pan 4, tilt 8, d 4, elbow 12. A human shoulder and
 #: elbow reach about 10 to 20 rad/s in a throw. With these values the default free-throw-like shot (3.7 m,
-#: about 6.4 m/s at release) is feasible in both modes (peak joint speed 0.41 of the limit free, 0.75
-#: locked) and a full-court shot (28 m, about 17 m/s) is not: tests/test_planner.py proves both claims.
+#: about 6.4 m/s at release) is feasible in both modes (the README prints the peak share of a limit for each)
+#: and a full-court shot (28 m, about 17 m/s) is not: tests/test_planner.py proves both claims.
 DEFAULT_QDOT_MAX = np.array([4.0, 8.0, 4.0, 12.0])
+
+#: The ranges an Arm accepts, so that every computation on it stays bounded: revolute limits within two full
+#: turns either side of zero (rad), the extension's limits up to 100 m, velocity limits up to 1e6 (rad/s or m/s).
+REVOLUTE_LIMIT_BOUND = 4.0 * np.pi
+D_LIMIT_BOUND = 100.0
+QDOT_MAX_BOUND = 1e6
 
 #: Home: a natural rest pose, the upper arm hanging 60 degrees below the horizontal and the forearm held
 #: level in front (tip at (1.5, 0, -0.87) m). Away from every singular set, so IK from home is well posed.
@@ -87,6 +93,15 @@ class Arm:
             raise ValueError(f"q_min[2] (the extension d) must be >= 0 m, got {self.q_min[2]}")
         if np.any(self.qdot_max <= 0.0):
             raise ValueError(f"qdot_max must be positive for every joint, got {self.qdot_max}")
+        for name, limits in (("q_min", self.q_min), ("q_max", self.q_max)):
+            if np.any(np.abs(limits[REVOLUTE]) > REVOLUTE_LIMIT_BOUND):
+                raise ValueError(f"{name} of the revolute joints (theta_pan, theta_tilt, theta_elbow) must lie within "
+                                 f"[-4 pi, 4 pi] rad, got {limits[REVOLUTE]}")
+            if limits[2] > D_LIMIT_BOUND:
+                raise ValueError(f"{name}[2] (the extension d) must be at most {D_LIMIT_BOUND:g} m, got {limits[2]}")
+        if np.any(self.qdot_max > QDOT_MAX_BOUND):
+            raise ValueError(f"qdot_max must be at most {QDOT_MAX_BOUND:g} (rad/s or m/s) for every joint, got "
+                             f"{self.qdot_max}")
         if self.lock_prismatic:
             self.q_min[2] = self.q_max[2] = 0.0
         self.home = DEFAULT_HOME.copy() if home is None else as_vector(home, "home", 4, JOINT_VECTOR)

@@ -1,8 +1,10 @@
 """Specification of basketbro_edu.arm: forward kinematics, the Jacobian, singularity measures, limits, input checks."""
 
+import re
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -244,3 +246,28 @@ def test_velocity_ellipsoid_per_limit_and_batch():
     lengths, axes = LOCKED.velocity_ellipsoid([0.3, 0.4, 0.0, 0.0])
     along = np.array([np.cos(0.3) * np.cos(0.4), np.sin(0.3) * np.cos(0.4), np.sin(0.4)])
     assert lengths[-1] < 1e-12 and np.isclose(abs(axes[:, -1] @ along), 1.0)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(q_max=[1e300, 3.0, 3.0, 3.0]), "q_max of the revolute joints"),
+    (dict(q_min=[-13.0, -3.0, 0.0, -3.0]), "q_min of the revolute joints"),
+    (dict(q_max=[3.0, 3.0, 101.0, 3.0]), "q_max[2] (the extension d) must be at most 100 m"),
+    (dict(qdot_max=[1e7, 1.0, 1.0, 1.0]), "qdot_max must be at most 1e+06"),
+])
+def test_arm_limits_outside_their_ranges_are_refused_by_name(kwargs, words):
+    with pytest.raises(ValueError, match=re.escape(words)):
+        Arm(**kwargs)
+
+
+@settings(max_examples=60)
+@given(st.floats(-4 * np.pi, -0.5), st.floats(0.5, 4 * np.pi), st.integers(0, 2**32 - 1), st.booleans())
+def test_wide_revolute_limits_reach_every_pose_inside_them(low, high, seed, locked):
+    """Limits up to two full turns either side of zero: every pose inside them is reachable and solved."""
+    arm = Arm(lock_prismatic=locked, q_min=[low, low, 0.0, low], q_max=[high, high, 3.0, high],
+              home=[0.0, 0.0, 0.0, 0.25])
+    q = np.random.default_rng(seed).uniform(arm.q_min, arm.q_max)
+    p = arm.fk(q)
+    assert arm.reachable(p)
+    result = arm.ik(p)
+    assert result.converged and arm.within_limits(result.q)
+    assert np.allclose(arm.fk(result.q), p, atol=1e-9)
