@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from basketbro_edu.arm import Arm
+from basketbro_edu.arm import REVOLUTE_LIMIT_BOUND, Arm
 from basketbro_edu.tracking import track
 
 
@@ -36,7 +36,8 @@ def test_no_sample_of_a_clamped_execution_exceeds_a_limit(lock, order):
 @pytest.mark.parametrize("lock", [False, True])
 @pytest.mark.parametrize("order", [3, 5])
 def test_when_no_limit_binds_clamped_equals_ideal(lock, order):
-    roomy = Arm(lock_prismatic=lock, qdot_max=[1e3] * 4, q_min=[-50, -50, 0, -50], q_max=[50, 50, 50, 50])
+    wide = REVOLUTE_LIMIT_BOUND  # the widest revolute limits an Arm takes: two turns either side
+    roomy = Arm(lock_prismatic=lock, qdot_max=[1e3] * 4, q_min=[-wide, -wide, 0, -wide], q_max=[wide, wide, 50, wide])
     segments = _random_segments(Arm(lock_prismatic=lock), np.random.default_rng(5), 1000)
     for _, q, v in segments[:-1]:  # keep the extension d well clear of its hard stop at 0
         q[:, 2] = np.where(lock, 0.0, 1.5 + 0.5 * q[:, 2])
