@@ -65,9 +65,11 @@ class Arm:
         the three revolute joints, and the limits of ``d`` become [0, 0].
     q_min, q_max:
         Position limits, shape (4,), in rad, rad, m, rad. Default: [-pi, pi] for the revolute joints and
-        [0, 3] m for ``d``.
+        [0, 3] m for ``d``. Accepted: revolute limits within [-4 pi, 4 pi] (``REVOLUTE_LIMIT_BOUND``), ``d``'s
+        within [0, 100] m (``D_LIMIT_BOUND``); a ValueError naming the argument otherwise.
     qdot_max:
-        Velocity limits, shape (4,), positive, in rad/s, rad/s, m/s, rad/s. Default ``DEFAULT_QDOT_MAX``.
+        Velocity limits, shape (4,), positive and at most 1e6 (``QDOT_MAX_BOUND``), in rad/s, rad/s, m/s,
+        rad/s. Default ``DEFAULT_QDOT_MAX``.
     home:
         The rest configuration, shape (4,), inside the limits. Default ``DEFAULT_HOME``.
 
