@@ -20,6 +20,8 @@ check that the two agree and that the Jacobian here matches central finite diffe
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 
 from . import ik
@@ -28,6 +30,9 @@ from ._kernels import (D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, REVOLUTE, UPP
                        joint_floats, tip)
 
 _FLOAT64 = np.dtype(np.float64)
+# J's 12 entries written straight into a new (3, 4) array's buffer: about 0.25 us quicker than np.fromiter, which
+# matters on the one-configuration path benchmarked against pinocchio (benchmarks/kinematics.py).
+_PACK_JACOBIAN = struct.Struct("@12d").pack_into
 
 # The arm's dimensions and joint names (JOINT_NAMES, JOINT_UNITS, UPPER_ARM = LOWER_ARM = 1 m, D_MAX = 3 m) are
 # defined in basketbro_edu._kernels, beside the formulas that use them, and are public here.
@@ -162,8 +167,8 @@ class Arm:
             except ValueError:  # math.cos of an infinity: the full check below names it
                 rows = None
             if rows is not None and rows[0] - rows[0] == 0.0:  # finite: -r sin(pan) involves every joint
-                J = np.fromiter(rows, np.float64, 12)
-                J.shape = (3, 4)
+                J = np.empty((3, 4))
+                _PACK_JACOBIAN(J, 0, *rows)
                 return J
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
         J = np.stack(jacobian_rows(np, *Q.T), axis=-1).reshape(-1, 3, 4)
