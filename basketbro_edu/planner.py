@@ -37,7 +37,9 @@ Release strategies (``basketbro_edu.strategies``, the registry ``STRATEGIES``; t
   candidate of lowest peak joint-speed ratio. A hoop without one is searched again on ``FINE_SAMPLES`` flight
   times (flat, rim-touching ones included: a rattle that goes in counts); only then is it infeasible, with the
   reason that binds (``_explain``: a speed limit, a position limit, no clean entry within the limits, the rim
-  in the way at every flight time).
+  in the way at every flight time). A shot that fails only because its windup or follow-through pose would pass
+  a position limit is planned again with the throw and follow-through halved, down to one sample (a quicker
+  flick swings less far past the release; ``ShotPlan.throw_time`` says which was used).
 
 For the free arm ``qdot_rel = J^+ v0 + s n`` (n the unit null vector): ``null_space_speed`` chooses s to
 minimise max_i |qdot_i| / qdot_max_i exactly, then s is clipped into the interval (linear constraints) that
@@ -66,7 +68,7 @@ not flown a second time.)
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -107,7 +109,8 @@ class ShotOptions:
     ``strategy`` a name in ``strategies.STRATEGIES``, ``flight_time`` s (for a strategy that uses it, "fixed":
     default 1 s), ``tracking`` "clamped" or "ideal", ``durations`` three phase durations s, ``rate`` Hz,
     ``spline`` "cubic" or "quintic", ``secondary`` None or "home" (a pull toward home: module docstring),
-    ``throw_time`` and ``follow_through`` s. Ranges (``basketbro_edu._checks``): ``flight_time`` in
+    ``throw_time`` and ``follow_through`` s (the longest: a strategy that ``quickens`` may use quicker ones,
+    ``predict``). Ranges (``basketbro_edu._checks``): ``flight_time`` in
     [0.001, 1000] s, ``rate`` in [1, 10000] Hz, each duration, ``throw_time`` and ``follow_through`` in
     [0.001, 60] s, and at most 100,000 samples in all (``sum(durations) rate``), which bounds the tracker's
     work. A bad value raises ValueError naming the option.
@@ -189,6 +192,15 @@ class ShotOptions:
     def plan(self):
         """The ``strategies.Strategy`` record of ``strategy``."""
         return STRATEGIES[self.strategy]
+
+    def with_throw_times(self, throw_time, follow_through):
+        """These options with other throw and follow-through times, s (ValueError if one spans less than a sample).
+
+        >>> ShotOptions().with_throw_times(0.125, 0.0625).steps
+        (300, 288, 12, 6, 294)
+        """
+        flight_time = self.flight_time if self.plan.uses_flight_time else None  # None: as given
+        return replace(self, flight_time=flight_time, throw_time=throw_time, follow_through=follow_through)
 
 
 def shot_options(options):
@@ -366,6 +378,12 @@ class Choice:
     speed_range: np.ndarray
     angle_range: np.ndarray
     ideal_made: np.ndarray = None  # (H,) True where the search flew this very release and it went in cleanly
+    #: (H,) where no throw was found but some candidate within the speed limits passed a position limit only at its
+    #: cocked or follow-through pose, at a flight time whose ideal ball clears the rim: the largest factor (< 1) on
+    #: the throw and follow-through times that brings such a pose back inside (``_explain``); 0 elsewhere.
+    quicken: np.ndarray = None
+    #: (H, 2) the throw and follow-through times (s) the motion uses, whole samples at the rate.
+    throw_times: np.ndarray = None
 
 
 def _fmt(p):
@@ -568,8 +586,9 @@ ROUND = 2
 FINE_SAMPLES = 160
 RATTLES = 24
 #: Hoops whose every candidate on the first pass needs more than ``NEAR_LIMITS`` times a speed limit or passes a
-#: position limit by more than ``NEAR_POSITION`` (rad or m, summed over the joints) are not searched again: between
-#: neighbouring flight times of the first pass the joint speeds change by far less.
+#: position limit by more than ``NEAR_POSITION`` (rad or m, summed over the joints; for a strategy that ``quickens``,
+#: only at flight times whose ideal ball does not clear the rim: a quicker throw brings the poses back) are not
+#: searched again: between neighbouring flight times of the first pass the joint speeds change by far less.
 NEAR_LIMITS = 1.1
 NEAR_POSITION = 0.2
 #: A ``make_margin`` criterion above this passes its clean test (the ideal ball clears the rim's rod).
@@ -646,7 +665,8 @@ def choose(arm, release, hoops, opts):
     reason = np.full(H, "", dtype=object)
     blank = dict(flight_time=np.full(H, np.nan), v0=np.zeros((H, 3)), q_rel=np.tile(arm.home, (H, 1)),
                  qdot_rel=np.zeros((H, 4)), peak_speed_ratio=np.zeros((H, 4)), entry_angle=np.full(H, np.nan),
-                 speed_range=np.full((H, 2), np.nan), angle_range=np.full((H, 2), np.nan), ideal_made=np.zeros(H, bool))
+                 speed_range=np.full((H, 2), np.nan), angle_range=np.full((H, 2), np.nan), ideal_made=np.zeros(H, bool),
+                 quicken=np.zeros(H), throw_times=np.tile(np.array(opts.steps[2:4]) / opts.rate, (H, 1)))
 
     def nothing(why, q_pile=None):
         status[:] = "unreachable"
@@ -682,6 +702,7 @@ def choose(arm, release, hoops, opts):
 
     T, clean = strategy.flight_times(release, centres, entry_bound, opts)  # (H, F)
     rows = np.arange(H)
+    quicken = np.zeros(H)
     if strategy.criterion == "make_margin":
         found, f, c, v0, qdot, ratio, margin = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
         ideal_made = _clean_choice(found, f, margin)
@@ -690,7 +711,10 @@ def choose(arm, release, hoops, opts):
         if len(lost):
             # Hoops the first pass found no throw for: how near the limits do they come on its flight times?
             _, _, ratio_l, past_l = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
-            close = (ratio_l.max(-1) <= NEAR_LIMITS) & (np.sum(past_l, axis=-1) <= NEAR_POSITION)
+            posed = np.sum(past_l, axis=-1) <= NEAR_POSITION
+            if strategy.quickens:  # a quicker throw brings a pose back inside (``predict``): for a clean ball, try
+                posed |= (margin[lost] > _CLEAN)[..., None]
+            close = (ratio_l.max(-1) <= NEAR_LIMITS) & posed
             near, far = lost[close.any(axis=(1, 2))], lost[~close.any(axis=(1, 2))]
             if len(near):
                 fine, _ = strategy.flight_times(release, centres[near], entry_bound[near], opts, samples=FINE_SAMPLES)
@@ -703,10 +727,10 @@ def choose(arm, release, hoops, opts):
                 unfound = ~again[0]
                 if unfound.any():
                     _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound], fine[unfound],
-                             again[6][unfound], status, reason, t, c, v0, qdot, ratio)
+                             again[6][unfound], status, reason, t, c, v0, qdot, ratio, quicken)
             if len(far):
                 _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
-                         reason, t, c, v0, qdot, ratio)
+                         reason, t, c, v0, qdot, ratio, quicken)
         Qc = Q[c]
     else:
         v0_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres, T)
@@ -732,16 +756,32 @@ def choose(arm, release, hoops, opts):
     contact = np.array([h.contact_distance for h in hoops])
     _, speed_range, angle_range = make_margin(release, centres, v0, ring, contact)
     return Choice(status, reason, t, v0, q_pile, Qc, qdot, ratio, entry, speed_range, angle_range,
-                  ideal_made if strategy.criterion == "make_margin" else np.zeros(H, bool))
+                  ideal_made if strategy.criterion == "make_margin" else np.zeros(H, bool), quicken,
+                  np.tile(np.array(opts.steps[2:4]) / opts.rate, (H, 1)))
 
 
 def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margin, status, reason, t, c, v0, qdot,
-             ratio):
+             ratio, quicken):
     """For hoops ``left`` with no throw that both stays within the limits and goes in (searched over flight times
-    T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place."""
+    T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place; mark in
+    ``quicken`` (``Choice.quicken``) for those with a candidate within the speed limits that passes a position limit."""
     v_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
     peak = ratio_all.max(-1)
-    within = (peak <= 1.0) & np.all(past_all == 0, axis=-1)  # (L, F, C)
+    posed = np.any(past_all > 0, axis=-1)
+    within = (peak <= 1.0) & ~posed  # (L, F, C)
+    if release[2] >= court.FLOOR_Z + court.BALL_RADIUS:  # else no ball leaves, however quick the throw
+        # The poses lie qdot T_w / 2 behind and qdot T_f / 2 ahead of the release: scaling both times by k keeps
+        # them inside while k |qdot| T_w / 2 <= room behind and k |qdot| T_f / 2 <= room ahead, joint by joint.
+        _, _, nw, nf, _ = opts.steps
+        speed = np.abs(qdot_all)
+        ahead = np.where(qdot_all > 0, arm.q_max - R.Q, R.Q - arm.q_min)
+        behind = np.where(qdot_all > 0, R.Q - arm.q_min, arm.q_max - R.Q)
+        moving = speed > 0
+        safe = np.where(moving, speed, 1.0)
+        k = np.minimum(2.0 * behind * opts.rate / (safe * nw), 2.0 * ahead * opts.rate / (safe * nf))
+        k = np.min(np.where(moving, np.maximum(k, 0.0), np.inf), axis=-1)  # (L, F, C)
+        helps = (peak <= 1.0) & posed & (margin > _CLEAN)[..., None]  # and the ideal ball clears the rim
+        quicken[left] = np.max(np.where(helps, np.minimum(k, 1.0), 0.0), axis=(1, 2))
     entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (T.size, 3)),
                                               np.repeat(centres[left], T.shape[1], axis=0), T.ravel())).reshape(T.shape)
     nearest = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
@@ -861,7 +901,67 @@ def _outcome_reasons(choice, tracked, picked_up, flies, made, opts):
 def predict(arm, release, hoops, opts, *, record=False):
     """Plan the shots from ``release`` (3,) into every Hoop of ``hoops`` (a list) and predict their outcome by
     executing them (tracker, then flight); returns ``Prediction``. With ``record=True`` (one hoop) the tracker
-    keeps every sample and the flight is ``flight.fly``'s full record."""
+    keeps every sample and the flight is ``flight.fly``'s full record.
+
+    For a strategy that ``quickens`` (``Strategy.quickens``), a shot that is not feasible because its windup or
+    follow-through pose would pass a position limit is planned again with the throw and follow-through times
+    halved, again and again while they span a sample at the rate (at 100 Hz from 0.25 s: 0.125, 0.0625, 0.03125,
+    0.015625 and 0.0078125 s, that is 12, 6, 3, 2 and 1 samples), each time only once the halving is quick enough
+    to bring a pose inside (``Choice.quicken``); the first feasible plan is kept, and ``Choice.throw_times`` says
+    which times each shot uses. (Shots re-planned so keep ``tracked.segment_ends`` of
+    the first try when H > 1: only the single shot's record reads them, and it is replaced whole.)
+    """
+    prediction = _execute(arm, release, hoops, opts, record)
+    if not opts.plan.quickens:
+        return prediction
+    # The windup and follow-through poses lie |qdot_rel| T / 2 either side of the release, so a quicker flick keeps
+    # a release near a limit inside it (the model has no acceleration limit).
+    quicken = np.where(prediction.feasible, 0.0, prediction.choice.quicken)  # factors on the options' times
+    tried = np.flatnonzero(quicken > 0)
+    quick, factor = opts, 1.0
+    while np.any(quicken > 0):
+        factor /= 2
+        try:
+            quick = opts.with_throw_times(opts.throw_time * factor, opts.follow_through * factor)
+        except ValueError:  # less than one sample at this rate
+            break
+        retry = np.flatnonzero(quicken >= factor)
+        if not len(retry):
+            continue
+        again = _execute(arm, release, [hoops[i] for i in retry], quick, record)
+        if len(hoops) == 1 and again.feasible[0]:
+            return again
+        prediction = _take_rows(prediction, retry, again, again.feasible)
+        quicken[retry] = np.where(again.feasible, 0.0, again.choice.quicken * factor)
+    left = tried[~prediction.feasible[tried]]
+    if len(left):
+        reason = prediction.reason.copy()
+        for h in left:
+            reason[h] += (f"; a quicker throw and follow-through (down to {quick.throw_time:.3g} s and "
+                          f"{quick.follow_through:.3g} s) do not help")
+        prediction = replace(prediction, reason=reason)
+    return prediction
+
+
+def _take_rows(base, rows, other, take):
+    """``base`` (a ``Prediction``) with the shots ``rows[take]`` replaced by ``other``'s (planned for ``rows``)."""
+    def merged(a, b, shared):
+        changes = {}
+        for f in fields(a):
+            value = getattr(a, f.name)
+            if f.name in shared or not isinstance(value, np.ndarray):
+                continue
+            value = value.copy()
+            value[rows[take]] = getattr(b, f.name)[take]
+            changes[f.name] = value
+        return replace(a, **changes)
+
+    return replace(merged(base, other, ()), choice=merged(base.choice, other.choice, ("q_pile",)),
+                   tracked=merged(base.tracked, other.tracked, ("t", "segment_ends")))
+
+
+def _execute(arm, release, hoops, opts, record):
+    """``predict`` with the options as given: choose, track, fly."""
     choice = choose(arm, release, hoops, opts)
     tracked = track(arm, arm.home, segments(arm, opts, choice), rate=opts.rate, tracking=opts.tracking,
                     order=opts.order, record=record)
@@ -931,6 +1031,7 @@ def shot_plan(arm, release, hoop, opts, prediction, i=0):
         speed_scale_range=_pair(choice.speed_range[i]),
         launch_angle_error_range=_pair(choice.angle_range[i], 180.0 / np.pi),
         rim_clearance=rim_clearance(release, choice.v0[i], hoop, t) if thrown else None,
+        throw_time=float(choice.throw_times[i, 0]), follow_through=float(choice.throw_times[i, 1]),
     )
 
 

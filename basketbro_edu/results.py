@@ -95,6 +95,8 @@ class ShotPlan:
     speed over which the ideal ball still goes in (for example (0.987, 1.012)); ``launch_angle_error_range``
     (lo, hi) in degrees, the launch-angle errors over which it still goes in; ``rim_clearance`` (m), the least
     distance between the ideal ball's surface and the rim's rod along its path (negative: it would touch).
+    ``throw_time`` and ``follow_through`` (s) are the times the motion uses: the options', or quicker ones the
+    "planned" strategy chose to keep the windup and follow-through inside the position limits.
     """
 
     feasible: bool
@@ -115,6 +117,8 @@ class ShotPlan:
     speed_scale_range: tuple = None
     launch_angle_error_range: tuple = None
     rim_clearance: float = None
+    throw_time: float = None
+    follow_through: float = None
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Throwing strategies: what each one tries, and the one registry everything reads.
 
-A ``Strategy`` is a frozen record of four choices the planner (``basketbro_edu.planner``) makes for it:
+A ``Strategy`` is a frozen record of five choices the planner (``basketbro_edu.planner``) makes for it:
 
 - ``flight_times``: a function ``(release (3,), hoops (H, 3), entry_bound (H,) rad, options) -> (T (H, F), clean
   (H,))`` giving the flight times to try per hoop, and whether a clean entry exists (``clean`` False only
@@ -12,7 +12,9 @@ A ``Strategy`` is a frozen record of four choices the planner (``basketbro_edu.p
 - ``criterion``: how the planner ranks the candidates within the limits: "peak_speed" (the lowest peak
   joint-speed ratio over the whole motion), or "make_margin" (the ball's flight decides: among the flight
   times whose ideal ball goes in, the widest release-speed margin, ``planner.make_margin``; then the lowest peak
-  joint-speed ratio).
+  joint-speed ratio);
+- ``quickens``: whether a shot whose windup or follow-through pose would pass a position limit is planned again
+  with quicker ones (``planner.predict``).
 
 ``STRATEGIES`` maps each name to its record, in display order; the command line's ``--strategy`` choices, the
 shot lab's dropdown and the notebooks list ``list(STRATEGIES)``. Adding a strategy is one more entry (README,
@@ -52,7 +54,9 @@ SHORTEST_FLIGHT = 0.05
 @dataclass(frozen=True)
 class Strategy:
     """One way of choosing a throw (module docstring): its flight times, release candidates, null-space use and
-    selection criterion. ``uses_flight_time``: the strategy reads the ``flight_time`` shot option."""
+    selection criterion. ``uses_flight_time``: the strategy reads the ``flight_time`` shot option. ``quickens``: a
+    shot whose windup or follow-through would pass a position limit is planned again with quicker ones
+    (``planner.predict``)."""
 
     name: str
     description: str
@@ -61,6 +65,7 @@ class Strategy:
     null_space: str = "none"
     criterion: str = "peak_speed"
     uses_flight_time: bool = False
+    quickens: bool = False
 
     def __post_init__(self):
         for field, allowed in (("release", RELEASES), ("null_space", NULL_SPACE), ("criterion", CRITERIA)):
@@ -123,7 +128,7 @@ def lob_sweep(release, hoops, entry_bound, options, samples=SEARCH_SAMPLES):
 STRATEGIES = {
     "planned": Strategy("planned", "searches flight times (lobs included), every release branch and the null space "
                         "for the throw that goes in with the widest margin within the limits", lob_sweep,
-                        release="every_branch", null_space="optimal", criterion="make_margin"),
+                        release="every_branch", null_space="optimal", criterion="make_margin", quickens=True),
     "fixed": Strategy("fixed", "the report's: a fixed flight time (1 s)", fixed_time, uses_flight_time=True),
     "min_speed": Strategy("min_speed", "the least release speed, t* = sqrt(2 L / g)", least_speed_time),
     "clean_entry": Strategy("clean_entry", "the least speed whose entry clears the rim", least_clean_time),

@@ -322,6 +322,81 @@ def test_a_throw_the_fixed_strategy_makes_within_the_limits_at_any_flight_time_i
     assert makeable >= 3  # the scenes do hold shots to make
 
 
+#: The throw-time factors the second brute force tries: the options' 0.25 s halved down to one sample at 100 Hz.
+BRUTE_FACTORS = 0.5 ** np.arange(6)
+
+
+def _branch_makes(arm, release, hoop, q_pile):
+    """Brute force over BRUTE_TIMES, every closed-form branch at nine extensions and the throw and follow-through
+    times halved down to one sample: where a release with J^+ v0 and its whole motion stay within every limit and
+    its ideal ball goes in at x0.997, x1 and x1.003 the speed (a swish with room, not a knife edge)."""
+    from basketbro_edu.flight import fly_outcomes
+    from basketbro_edu.hoop import hoops_facing
+
+    family = arm.ik_solutions(release)
+    lo, hi = family.d_interval
+    Q = np.concatenate([family.at(d) for d in np.linspace(lo, hi, 9 if hi > lo else 1)])
+    Q = Q[arm.min_singular_value(Q) > 1e-3]
+    v0 = (hoop - release) / BRUTE_TIMES[:, None] + np.outer(0.5 * court.G * BRUTE_TIMES, [0.0, 0.0, 1.0])
+    qdot = np.zeros((len(v0), len(Q), 4))
+    qdot[..., arm.active] = np.einsum("ckj,tj->tck", np.linalg.pinv(arm.active_jacobian(Q)), v0)
+    within = np.zeros((len(v0), len(Q)), bool)
+    for factor in BRUTE_FACTORS:
+        ratio, past = motion_check(arm, ShotOptions().with_throw_times(0.25 * factor, 0.25 * factor), q_pile, Q, qdot)
+        within |= (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)
+    makes = within.any(-1)
+    target = hoops_facing([hoop], release)[0]
+    for scale in (1.0, 0.997, 1.003):
+        if makes.any():
+            makes[makes] = fly_outcomes(np.broadcast_to(release, (makes.sum(), 3)), scale * v0[makes], target)[0]
+    return makes & np.roll(makes, 1) & np.roll(makes, -1)  # three flight times in a row: 30 ms of room
+
+
+def _behind_scenes(arm, rng, n):
+    """(release, hoop) pairs with the release behind the shoulder (x < 0) and the hoop 1 to 6 m in front of it:
+    the arm reaches back, where the elbow or the pan works near a limit."""
+    reach = 2.0 + float(arm.q_max[2])
+    out = []
+    while len(out) < n:
+        p = np.array([rng.uniform(-0.8, -0.1) * reach, rng.uniform(-0.5, 0.5) * reach, rng.uniform(-0.5, 1.2)])
+        if (np.linalg.norm(p) >= 0.95 * reach or np.hypot(p[0], p[1]) < 0.3 or not arm.reachable(p)
+                or arm.min_singular_value(arm.ik_solutions(p).configurations).max() < 0.2):
+            continue
+        out.append((p, p + [rng.uniform(1.0, 6.0), rng.uniform(-2.0, 2.0), rng.uniform(-0.5, 2.0)]))
+    return out
+
+
+@pytest.mark.parametrize("lock", MODES)
+@pytest.mark.parametrize("limits", ["generous", "narrow"])
+def test_a_release_the_arm_can_reach_within_its_limits_at_some_throw_time_is_planned_and_made(lock, limits):
+    narrow = dict(q_min=[-2.5, -1.2, 0.2, -2.2], q_max=[2.5, 2.6, 2.5, 2.2], home=[0.0, -1.0, 0.2, 1.0])
+    if lock:
+        narrow["home"][2] = 0.0
+    arm = Arm(lock_prismatic=lock, qdot_max=[1000.0] * 4, **(narrow if limits == "narrow" else {}))
+    rng = np.random.default_rng(40 + lock + 2 * (limits == "narrow"))
+    makeable = 0
+    for kind in ("close_high", "below", "far", "behind"):
+        scenes = _behind_scenes(arm, rng, 4) if kind == "behind" else _scenes(arm, rng, kind, 3)
+        for release, hoop in scenes:
+            plan = plan_shot(arm, release, hoop)
+            if _branch_makes(arm, release, hoop, plan.q_pile).any():
+                makeable += 1
+                assert plan.feasible and plan.expected_outcome == "made", (release, hoop, plan.reason)
+    assert makeable >= 6  # the scenes do hold shots to make
+
+
+def test_a_release_near_a_position_limit_is_made_with_a_quicker_throw():
+    arm = Arm(lock_prismatic=True, qdot_max=[1000.0] * 4)
+    release, hoop = [-0.29, -0.19, -0.43], [5.7, -0.02, -0.38]  # behind the shoulder, the elbow near its limit
+    plan = plan_shot(arm, release, hoop)
+    assert plan.feasible and plan.expected_outcome == "made" and plan.throw_time == plan.follow_through < 0.25
+    slow = plan_shot(arm, release, hoop, strategy="fixed", flight_time=plan.flight_time)
+    assert slow.throw_time == 0.25  # the report's strategies keep the options' times
+    held = simulate_shot(arm, release, hoop)
+    assert held.made and not held.saturated.any()
+    assert np.all(held.q >= arm.q_min) and np.all(held.q <= arm.q_max)
+
+
 @pytest.mark.parametrize("hoop", [[1.6, 0.0, 3.0], [2.0, 0.0, 3.0], [1.7, 0.0, 2.0]])
 def test_close_high_hoops_are_made_with_a_lob(hoop):
     plan = plan_shot(Arm(qdot_max=[1000.0] * 4), court.DEFAULT_RELEASE, hoop)
