@@ -17,11 +17,12 @@ place that decides how limits are enforced: any function with ``per_joint_clamp`
 
 Limits are therefore never exceeded at any sample. When no clamp binds, step 1 rebuilds the very spline being
 followed (a cubic is fixed by its end states), so the clamped execution equals the ideal one to rounding.
-A shot whose cubic segments keep every joint within its speed and position limits over their whole duration
-(checked in closed form: the velocity is a quadratic, the position a cubic) can never be clamped, so with the
-default clamp the tracker returns its ideal splines without stepping through the samples; only the other shots
-run the loop. When a clamp binds, the re-spline brings the joint back toward its target with the time left: the arm arrives
-at the release point, but late joints arrive with the wrong velocity and the ball misses.
+A cubic segment that keeps every joint within its speed and position limits over its whole duration (checked in
+closed form: the velocity is a quadratic, the position a cubic) can never be clamped if it starts where it was
+planned to. So with the default clamp the tracker follows each shot's segments ideally up to the first one that
+might clamp, and steps through the samples only from there on; a shot none of whose segments can clamp is its
+ideal splines. When a clamp binds, the re-spline brings the joint back toward its target with the time left:
+the arm arrives at the release point, but late joints arrive with the wrong velocity and the ball misses.
 
 ``tracking="ideal"`` evaluates the planned splines at the samples with no limit at all (for comparison plots).
 
@@ -156,36 +157,45 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
                        ends, q_end, qdot_end, sat_segment, tracking)
 
+    S = len(steps)
     if clamp is per_joint_clamp and order == 3:
-        # A path that stays within every limit between the samples is never clamped (module docstring): such
-        # shots are the ideal splines, and only the others are stepped through the clamp.
-        calm = _stays_within(arm, state, steps, targets, dt)
+        # A segment that stays within every limit between the samples, entered on its planned start state, is never
+        # clamped (module docstring): a shot is ideal up to its first segment that might clamp (S if none).
+        within = _stays_within(arm, state, steps, targets, dt)
+        first = np.where(within.all(axis=1), S, np.argmin(within, axis=1))
     else:
-        calm = np.zeros(n, dtype=bool)
-    if calm.any():
-        for s, goal in enumerate(targets):  # the ideal segments end exactly on their targets
-            q_end[calm, s], qdot_end[calm, s] = goal[calm, 0], goal[calm, 1]
-        if record:
-            Qc, Qdotc = np.empty((int(calm.sum()), K, 4)), np.empty((int(calm.sum()), K, 4))
-            Qc[:, 0], Qdotc[:, 0] = state[calm, 0], 0.0
-            _follow_ideal(state[calm], steps, [g[calm] for g in targets], dt, order, Qc, Qdotc)
+        first = np.zeros(n, dtype=int)
+    # The shots share the timing, so those with the same first clamping segment are stepped together from there.
+    for f in np.unique(first):
+        rows = np.flatnonzero(first == f)
+        k = int(ends[f - 1]) if f else 0  # the sample where segment f begins
+        for s in range(f):  # the ideal segments end exactly on their targets
+            q_end[rows, s], qdot_end[rows, s] = targets[s][rows, 0], targets[s][rows, 1]
+        if record and f:
+            Qi, Qdoti = np.empty((len(rows), k + 1, 4)), np.empty((len(rows), k + 1, 4))
+            Qi[:, 0], Qdoti[:, 0] = state[rows, 0], 0.0
+            _follow_ideal(state[rows], steps[:f], [g[rows] for g in targets[:f]], dt, order, Qi, Qdoti)
             # inside the limits already, but for rounding
-            Q[calm] = np.clip(Qc, arm.q_min, arm.q_max)
-            Qdot[calm] = np.clip(Qdotc, -np.asarray(arm.qdot_max), arm.qdot_max)
-    rest = np.flatnonzero(~calm)
-    if len(rest):
-        part = _follow_clamped(arm, state[rest], steps, [g[rest] for g in targets], dt, order, clamp, record)
-        q_end[rest], qdot_end[rest], sat_segment[rest] = part[:3]
+            Q[rows, :k + 1] = np.clip(Qi, arm.q_min, arm.q_max)
+            Qdot[rows, :k + 1] = np.clip(Qdoti, -np.asarray(arm.qdot_max), arm.qdot_max)
+        if f == S:
+            continue
+        # Segment f starts on the previous target with zero acceleration where the stepped loop would carry the
+        # last re-spline's: the cubic re-spline ignores the start acceleration (boundary_matrix), so the loop goes
+        # on as if it had stepped through the segments before, to rounding.
+        start = state[rows] if f == 0 else targets[f - 1][rows]
+        part = _follow_clamped(arm, start, steps[f:], [g[rows] for g in targets[f:]], dt, order, clamp, record)
+        q_end[rows, f:], qdot_end[rows, f:], sat_segment[rows, f:] = part[:3]
         if record:
-            Q[rest], Qdot[rest], Sat[rest] = part[3:]
+            Q[rows, k + 1:], Qdot[rows, k + 1:], Sat[rows, k + 1:] = (a[:, 1:] for a in part[3:])
     return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,
                    ends, q_end, qdot_end, sat_segment, tracking)
 
 
 def _stays_within(arm, state, steps, targets, dt):
-    """(N,) True where every cubic segment keeps |qdot| <= qdot_max and q in [q_min, q_max] over its whole
-    duration (so no sample, and no step between samples, can be clamped): checked in closed form, the velocity
-    a quadratic and the position a cubic of the segment's time."""
+    """(N, S) True where cubic segment s, from its planned start state, keeps |qdot| <= qdot_max and q in
+    [q_min, q_max] over its whole duration (so no sample, and no step between samples, can be clamped): checked
+    in closed form, the velocity a quadratic and the position a cubic of the segment's time."""
     v_max, q_min, q_max = (np.asarray(x, dtype=float) for x in (arm.qdot_max, arm.q_min, arm.q_max))
     starts = np.stack([state] + list(targets[:-1]), axis=1)  # (N, S, 3, 4)
     goals = np.stack(targets, axis=1)
@@ -210,7 +220,7 @@ def _stays_within(arm, state, steps, targets, dt):
     # within a tenth of the rounding the loop ignores: the loop would change nothing it marks
     slack = 0.1 * _ROUNDING
     inside = (np.abs(v) <= v_max + slack) & (q >= q_min - slack) & (q <= q_max + slack)
-    return inside.all(axis=(0, 2, 3))
+    return inside.all(axis=(0, 3))
 
 
 def _follow_clamped(arm, state, steps, targets, dt, order, clamp, record):
