@@ -2,9 +2,11 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from basketbro_edu.arm import REVOLUTE_LIMIT_BOUND, Arm
-from basketbro_edu.tracking import track
+from basketbro_edu.tracking import _follow_clamped, _targets, per_joint_clamp, track
 
 
 def _random_segments(arm, rng, n):
@@ -112,3 +114,59 @@ def test_the_clamp_is_a_seam_another_enforcement_plugs_in():
     assert moving.any()
     per_joint = track(arm, arm.home, segments)
     assert not np.allclose(run.q, per_joint.q)
+
+
+def _segments_wild_from(arm, rng, wild, steps):
+    """One segment chain per shot, slow and within the limits before segment ``wild[i]`` of shot i and random,
+    often too fast, from it on (``wild[i] == len(steps)``: slow throughout)."""
+    n, lo, hi = len(wild), np.array(arm.q_min, float), np.array(arm.q_max, float)
+    q, segments = np.tile(arm.home, (n, 1)), []
+    for s, count in enumerate(steps):
+        slow = (wild > s)[:, None]
+        # a rest-to-rest cubic over at least 0.3 s moving at most 0.2 stays between its ends below 1 rad/s
+        near = np.clip(q + rng.uniform(-0.2, 0.2, (n, 4)), lo, hi)
+        anywhere = lo + rng.uniform(0, 1, (n, 4)) * (hi - lo)
+        q = np.where(slow, near, anywhere)
+        v = np.where(slow, 0.0, rng.normal(0, 6, (n, 4)))
+        v[:, ~np.isin(np.arange(4), arm.active)] = 0.0
+        segments.append((count, q.copy(), v))
+    return segments
+
+
+def _stepped_everywhere(arm, segments, record):
+    """The reference: the re-spline-and-clamp loop through every sample of every segment."""
+    steps, state, targets = _targets(segments, arm.home)
+    return _follow_clamped(arm, state, steps, targets, 0.01, 3, per_joint_clamp, record)
+
+
+def _assert_equals_stepped(arm, segments, record):
+    run = track(arm, arm.home, segments, record=record)
+    reference = _stepped_everywhere(arm, segments, record)
+    np.testing.assert_allclose(run.q_end, reference[0], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(run.qdot_end, reference[1], rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(run.saturated_in_segment, reference[2])
+    if record:
+        np.testing.assert_allclose(run.q, reference[3], rtol=0, atol=1e-10)
+        np.testing.assert_allclose(run.qdot, reference[4], rtol=0, atol=1e-10)
+        np.testing.assert_array_equal(run.saturated, reference[5])
+    return run
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.lists(st.integers(30, 120), min_size=1, max_size=4), st.integers(1, 12),
+       st.booleans(), st.booleans())
+def test_skipping_the_segments_that_cannot_clamp_equals_stepping_every_sample(seed, steps, n, lock, record):
+    arm, rng = Arm(lock_prismatic=lock), np.random.default_rng(seed)
+    wild = rng.integers(0, len(steps) + 1, n)  # the first fast segment of each shot, or none
+    _assert_equals_stepped(arm, _segments_wild_from(arm, rng, wild, steps), record)
+
+
+@pytest.mark.parametrize("record", [True, False])
+def test_shots_clamping_first_in_different_segments_equal_the_stepped_loop(record):
+    arm = Arm()
+    wild = np.array([0, 1, 2, 2, 3])  # the last shot is slow in all three segments
+    segments = _segments_wild_from(arm, np.random.default_rng(8), wild, [100, 80, 60])
+    run = _assert_equals_stepped(arm, segments, record)
+    clamped = run.saturated_in_segment.any(axis=2)
+    assert not clamped[4].any()
+    np.testing.assert_array_equal(clamped[:4].argmax(axis=1), wild[:4])  # each clamps first in its fast segment
