@@ -642,6 +642,23 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
     return found, f_best, c_best, v_best, qdot_best, ratio_best, margin
 
 
+def _around(fine, coarse, close):
+    """The flight times of ``fine`` (H, G) between the neighbours of the ``close`` (H, F) flight times of ``coarse``
+    (H, F), per hoop, as (H, K) (a row with fewer repeats its first): where the first pass came near the limits."""
+    order = np.argsort(coarse, axis=1)
+    ranked = np.take_along_axis(coarse, order, axis=1)
+    near = np.take_along_axis(close, order, axis=1)
+    low = np.concatenate([ranked[:, :1], ranked[:, :-1]], axis=1)  # each time's neighbours on the first pass
+    high = np.concatenate([ranked[:, 1:], ranked[:, -1:]], axis=1)
+    keep = np.any(near[:, None, :] & (fine[..., None] >= low[:, None, :]) & (fine[..., None] <= high[:, None, :]),
+                  axis=-1)
+    keep[~keep.any(1)] = True  # (no close time between the fine ones: every fine time)
+    K = int(keep.sum(1).max())
+    columns = np.argsort(~keep, axis=1, kind="stable")[:, :K]  # the kept ones first, in their order
+    columns = np.where(np.arange(K) < keep.sum(1, keepdims=True), columns, columns[:, :1])
+    return np.take_along_axis(fine, columns, axis=1)
+
+
 def _clean_choice(found, f, margin):
     """Found throws whose ideal ball passes ``make_margin``'s clean test (H,)."""
     return found & (margin[np.arange(len(found)), f] > _CLEAN)
@@ -715,9 +732,11 @@ def choose(arm, release, hoops, opts):
             if strategy.quickens:  # a quicker throw brings a pose back inside (``predict``): for a clean ball, try
                 posed |= (margin[lost] > _CLEAN)[..., None]
             close = (ratio_l.max(-1) <= NEAR_LIMITS) & posed
-            near, far = lost[close.any(axis=(1, 2))], lost[~close.any(axis=(1, 2))]
+            is_near = close.any(axis=(1, 2))
+            near, far = lost[is_near], lost[~is_near]
             if len(near):
                 fine, _ = strategy.flight_times(release, centres[near], entry_bound[near], opts, samples=FINE_SAMPLES)
+                fine = _around(fine, T[near], close[is_near].any(-1))
                 again = _search(arm, opts, q_pile, R, release, [hoops[i] for i in near], centres[near], fine,
                                 len(near), score, rattles=True)
                 for k, h in enumerate(near):
@@ -725,9 +744,11 @@ def choose(arm, release, hoops, opts):
                         found[h], t[h], c[h] = True, fine[k, again[1][k]], again[2][k]
                         v0[h], qdot[h], ratio[h] = again[3][k], again[4][k], again[5][k]
                 unfound = ~again[0]
-                if unfound.any():
-                    _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound], fine[unfound],
-                             again[6][unfound], status, reason, t, c, v0, qdot, ratio, quicken)
+                if unfound.any():  # explained over both passes' flight times
+                    _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound],
+                             np.concatenate([T[near[unfound]], fine[unfound]], axis=1),
+                             np.concatenate([margin[near[unfound]], again[6][unfound]], axis=1), status, reason, t, c,
+                             v0, qdot, ratio, quicken)
             if len(far):
                 _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
                          reason, t, c, v0, qdot, ratio, quicken)

@@ -487,3 +487,20 @@ def test_the_readme_numbers_are_the_package_s():
     assert (far_free, far_locked) == (f"{far[0].peak_speed_ratio.max():.2f}", f"{far[1].peak_speed_ratio.max():.2f}")
     shot = re.search(r"the default shot is a ([\d.]+) s throw entering at (\d+) deg", text)
     assert shot and shot.groups() == (f"{free.flight_time:.2f}", f"{np.degrees(free.entry_angle):.0f}")
+
+
+@given(st.integers(0, 2**32 - 1))
+def test_the_fine_search_keeps_exactly_the_fine_times_around_the_close_ones(seed):
+    from basketbro_edu.planner import _around
+
+    rng = np.random.default_rng(seed)
+    coarse = rng.uniform(0.1, 4.5, (5, 7))
+    fine = np.sort(rng.uniform(0.1, 4.5, (5, 30)), axis=1)
+    close = rng.random((5, 7)) < 0.3
+    kept = _around(fine, coarse, close)
+    for row in range(5):
+        ranked = np.sort(coarse[row])
+        windows = [(ranked[max(i - 1, 0)], ranked[min(i + 1, 6)]) for i in range(7)
+                   if close[row][np.argsort(coarse[row])][i]]
+        wanted = {t for t in fine[row] if any(lo <= t <= hi for lo, hi in windows)} or set(fine[row])
+        assert set(kept[row]) == wanted
