@@ -265,7 +265,7 @@ def null_space_speed(qdot, n, qdot_max):
 
 def _rest_to_rest_peak(delta, T, order):
     """Peak speed of a rest-to-rest segment: 1.5 |delta| / T (cubic), 15/8 |delta| / T (quintic)."""
-    return (1.5 if order == 3 else 1.875) * np.abs(delta) / T
+    return np.abs(delta) * ((1.5 if order == 3 else 1.875) / T)
 
 
 def poses(arm, opts, q_rel, qdot_rel):
@@ -281,12 +281,15 @@ def motion_check(arm, opts, q_pile, q_rel, qdot_rel):
     dt = 1.0 / opts.rate
     n1, n_cock, _, _, nh = opts.steps
     q_cocked, q_follow = poses(arm, opts, q_rel, qdot_rel)
-    peak = np.abs(qdot_rel)
-    for delta, count in ((q_pile - arm.home, n1), (q_cocked - q_pile, n_cock), (arm.home - q_follow, nh)):
-        peak = np.maximum(peak, _rest_to_rest_peak(delta, count * dt, opts.order))
-    past = np.maximum(np.maximum(arm.q_min - q_cocked, q_cocked - arm.q_max),
-                      np.maximum(arm.q_min - q_follow, q_follow - arm.q_max))
-    return peak / arm.qdot_max, np.maximum(past - _POSITION_TOL, 0.0)
+    peak = np.maximum(np.abs(qdot_rel), _rest_to_rest_peak(q_pile - arm.home, n1 * dt, opts.order))
+    for delta, count in ((q_cocked - q_pile, n_cock), (arm.home - q_follow, nh)):
+        np.maximum(peak, _rest_to_rest_peak(delta, count * dt, opts.order), out=peak)
+    # how far each pose is past [q_min, q_max]: |q - middle| - half the range, where positive
+    middle, half = 0.5 * (arm.q_min + arm.q_max), 0.5 * (arm.q_max - arm.q_min) + _POSITION_TOL
+    past = np.abs(np.subtract(q_cocked, middle, out=q_cocked), out=q_cocked)
+    np.maximum(past, np.abs(np.subtract(q_follow, middle, out=q_follow), out=q_follow), out=past)
+    np.subtract(past, half, out=past)
+    return np.divide(peak, arm.qdot_max, out=peak), np.maximum(past, 0.0, out=past)
 
 
 def _null_space_interval(arm, opts, q_rel, qdot, n):
@@ -727,7 +730,8 @@ def choose(arm, release, hoops, opts):
         lost = np.flatnonzero(~found)
         if len(lost):
             # Hoops the first pass found no throw for: how near the limits do they come on its flight times?
-            _, _, ratio_l, past_l = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
+            evaluated = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
+            ratio_l, past_l = evaluated[2], evaluated[3]
             posed = np.sum(past_l, axis=-1) <= NEAR_POSITION
             if strategy.quickens:  # a quicker throw brings a pose back inside (``predict``): for a clean ball, try
                 posed |= (margin[lost] > _CLEAN)[..., None]
@@ -751,7 +755,7 @@ def choose(arm, release, hoops, opts):
                              v0, qdot, ratio, quicken)
             if len(far):
                 _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
-                         reason, t, c, v0, qdot, ratio, quicken)
+                         reason, t, c, v0, qdot, ratio, quicken, [part[~is_near] for part in evaluated])
         Qc = Q[c]
     else:
         v0_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres, T)
@@ -782,71 +786,73 @@ def choose(arm, release, hoops, opts):
 
 
 def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margin, status, reason, t, c, v0, qdot,
-             ratio, quicken):
+             ratio, quicken, evaluated=None):
     """For hoops ``left`` with no throw that both stays within the limits and goes in (searched over flight times
     T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place; mark in
-    ``quicken`` (``Choice.quicken``) for those with a candidate within the speed limits that passes a position limit."""
-    v_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
+    ``quicken`` (``Choice.quicken``) for those with a candidate within the speed limits that passes a position limit.
+    ``evaluated``: ``_evaluate``'s result for these hoops and flight times, when the caller has it."""
+    if evaluated is None:
+        evaluated = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
+    v_all, qdot_all, ratio_all, past_all = evaluated
     peak = ratio_all.max(-1)
     posed = np.any(past_all > 0, axis=-1)
     within = (peak <= 1.0) & ~posed  # (L, F, C)
-    if release[2] >= court.FLOOR_Z + court.BALL_RADIUS:  # else no ball leaves, however quick the throw
+    clean = margin > _CLEAN  # (L, F) flight times whose ideal ball clears the rim
+    airborne = release[2] >= court.FLOOR_Z + court.BALL_RADIUS  # else no ball leaves: ``predict`` says why
+    helps = (peak <= 1.0) & posed & clean[..., None]
+    some = np.flatnonzero(helps.any(axis=(1, 2))) if airborne else []
+    if len(some):
         # The poses lie qdot T_w / 2 behind and qdot T_f / 2 ahead of the release: scaling both times by k keeps
         # them inside while k |qdot| T_w / 2 <= room behind and k |qdot| T_f / 2 <= room ahead, joint by joint.
         _, _, nw, nf, _ = opts.steps
-        speed = np.abs(qdot_all)
-        ahead = np.where(qdot_all > 0, arm.q_max - R.Q, R.Q - arm.q_min)
-        behind = np.where(qdot_all > 0, R.Q - arm.q_min, arm.q_max - R.Q)
+        q = qdot_all[some]
+        speed = np.abs(q)
+        ahead = np.where(q > 0, arm.q_max - R.Q, R.Q - arm.q_min)
+        behind = np.where(q > 0, R.Q - arm.q_min, arm.q_max - R.Q)
         moving = speed > 0
         safe = np.where(moving, speed, 1.0)
         k = np.minimum(2.0 * behind * opts.rate / (safe * nw), 2.0 * ahead * opts.rate / (safe * nf))
-        k = np.min(np.where(moving, np.maximum(k, 0.0), np.inf), axis=-1)  # (L, F, C)
-        helps = (peak <= 1.0) & posed & (margin > _CLEAN)[..., None]  # and the ideal ball clears the rim
-        quicken[left] = np.max(np.where(helps, np.minimum(k, 1.0), 0.0), axis=(1, 2))
+        k = np.min(np.where(moving, np.maximum(k, 0.0), np.inf), axis=-1)  # (S, F, C)
+        quicken[left[some]] = np.max(np.where(helps[some], np.minimum(k, 1.0), 0.0), axis=(1, 2))
     entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (T.size, 3)),
                                               np.repeat(centres[left], T.shape[1], axis=0), T.ravel())).reshape(T.shape)
     nearest = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
+    L, F, C = nearest.shape
+    # the throw nearest the limits: among the clean flight times if there are any (clamped a little, it may still go
+    # in), else among all; with no ball leaving, among all
+    pool = np.where(clean.any(-1, keepdims=True) & airborne, clean, True)
+    f_near, c_near = np.unravel_index(np.argmin(np.where(pool[..., None], nearest, np.inf).reshape(L, -1), axis=1),
+                                      (F, C))
+    allowed = within.any(-1)  # (L, F)
+    # the limits allow throws, none goes in: the steepest-entering one (the widest margin)
+    f_open = np.argmax(np.where(allowed, margin, -np.inf), axis=1)
+    c_open = np.argmin(np.where(within[np.arange(L), f_open], peak[np.arange(L), f_open], np.inf), axis=1)
     for k, h in enumerate(left):
-        clean = margin[k] > _CLEAN  # flight times whose ideal ball clears the rim
-        if release[2] < court.FLOOR_Z + court.BALL_RADIUS:  # no ball can leave: ``predict`` says why
-            f, ci = np.unravel_index(np.argmin(nearest[k]), nearest[k].shape)
+        f, ci = f_near[k], c_near[k]
+        if not airborne:
             if not within[k, f, ci]:
                 status[h], reason[h] = "limits", _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
-            t[h], c[h] = T[k, f], ci
-            v0[h], qdot[h], ratio[h] = v_all[k, f], qdot_all[k, f, ci], ratio_all[k, f, ci]
-            continue
-        span = f"{T[k].min():.2f} to {T[k].max():.2f} s"
-        if within[k].any():
-            # the limits allow throws, none goes in: execute the steepest-entering one
-            f = int(np.argmax(np.where(within[k].any(-1), margin[k], -np.inf)))
-            ci = int(np.argmin(np.where(within[k, f], peak[k, f], np.inf)))
-            allowed = entry[k][within[k].any(-1)]
+        elif allowed[k].any():
             status[h] = "rim"
-            if np.all(allowed < entry_bound[h]):
+            if np.all(entry[k][allowed[k]] < entry_bound[h]):
                 reason[h] = (f"no clean entry possible within the limits: every throw they allow comes in flatter "
                              f"than the rim's {np.degrees(entry_bound[h]):.1f} deg (at most "
-                             f"{np.degrees(allowed.max()):.1f} deg) and none of them goes in")
+                             f"{np.degrees(entry[k][allowed[k]].max()):.1f} deg) and none of them goes in")
             else:
                 reason[h] = ("the rim is in the way at every flight time the limits allow (the ball meets the rim "
                              "or the backboard, or comes up through the ring)")
-            if clean.any():
-                # execute the clean throw nearest the limits: clamped a little, it may still go in
-                g = np.flatnonzero(clean)
-                best = np.unravel_index(np.argmin(nearest[k, g]), nearest[k, g].shape)
-                f, ci = g[best[0]], best[1]
+            if clean[k].any():
                 status[h] = "limits"
                 reason[h] += "; a clean throw " + _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
             else:
+                f, ci = f_open[k], c_open[k]
                 reason[h] += ": move the hoop or the release point"
         else:
-            pool = np.flatnonzero(clean) if clean.any() else np.arange(T.shape[1])
-            best = np.unravel_index(np.argmin(nearest[k, pool]), nearest[k, pool].shape)
-            f, ci = pool[best[0]], best[1]
             status[h] = "limits"
             reason[h] = _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
-            if not clean.any():
-                reason[h] = (f"the rim is in the way at every flight time from {span}; and every throw "
-                             + reason[h])
+            if not clean[k].any():
+                reason[h] = (f"the rim is in the way at every flight time from {T[k].min():.2f} to "
+                             f"{T[k].max():.2f} s; and every throw " + reason[h])
         t[h], c[h] = T[k, f], ci
         v0[h], qdot[h], ratio[h] = v_all[k, f], qdot_all[k, f, ci], ratio_all[k, f, ci]
 
