@@ -77,7 +77,7 @@ def _ik(args) -> int:
 
 def _shoot(args) -> int:
     from .arm import Arm
-    from .planner import margin_sentence
+    from .planner import margin_sentence, throw_sentence
     from .shot import simulate_shot
 
     arm = Arm(lock_prismatic=args.lock_prismatic)
@@ -95,6 +95,8 @@ def _shoot(args) -> int:
         ratios = ", ".join(f"{r:.2f}" for r in plan.peak_speed_ratio)
         print(f"  peak joint speed / limit: {ratios}")
         print(f"  {margin_sentence(plan)}")
+        if throw_sentence(plan):
+            print(f"  {throw_sentence(plan)}")
     print(f"  plan: {'feasible' if plan.feasible else 'infeasible'}; expected outcome {plan.expected_outcome}")
     if plan.reason:
         print(f"  reason: {plan.reason}")

@@ -1079,6 +1079,21 @@ def margin_sentence(plan):
             f"{clearance}")
 
 
+def throw_sentence(plan):
+    """The throw and follow-through times of a ``ShotPlan`` in words, or "" when they are the defaults (0.25 s
+    each): the "planned" strategy quickens them for a release near a position limit.
+
+    >>> from basketbro_edu import Arm
+    >>> plan = plan_shot(Arm(lock_prismatic=True, qdot_max=[1000.0] * 4), [-0.29, -0.19, -0.43], [5.7, -0.02, -0.38])
+    >>> throw_sentence(plan)
+    'throw 0.12 s and follow-through 0.12 s, not 0.25 s: the windup and follow-through keep inside the position limits'
+    """
+    if plan.throw_time is None or (plan.throw_time, plan.follow_through) == (THROW_TIME, FOLLOW_THROUGH):
+        return ""
+    return (f"throw {plan.throw_time:.3g} s and follow-through {plan.follow_through:.3g} s, not {THROW_TIME:g} s: "
+            f"the windup and follow-through keep inside the position limits")
+
+
 def one_hoop(release, hoop):
     """The single Hoop a shot from ``release`` aims at (``hoop.shot_hoops``); ValueError naming ``hoop`` for
     several, none, or one the shot cannot be aimed at (``hoop.aim_problems``)."""

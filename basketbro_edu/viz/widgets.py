@@ -285,7 +285,7 @@ class ShotLab(_Panel):
         """
         self.outcome.value = _message("Shooting...")
         try:
-            from ..planner import margin_sentence
+            from ..planner import margin_sentence, throw_sentence
             from ..shot import simulate_shot
 
             result = simulate_shot(self.arm(), self.release, self.hoop, **self.options())
@@ -297,7 +297,8 @@ class ShotLab(_Panel):
             return None
         self.result = result
         self.outcome.value = _outcome_line(result.outcome)
-        self.diagnosis.value = _message(result.diagnosis) + "<br>" + _message(margin_sentence(result.plan))
+        lines = [result.diagnosis, margin_sentence(result.plan), throw_sentence(result.plan)]
+        self.diagnosis.value = "<br>".join(_message(line) for line in lines if line)
         if self.secondary.value and self.lock.value:
             self.diagnosis.value += "<br>" + _message(
                 "(The secondary task was not used: the locked arm has no redundant joint to move without moving the tip.)")
