@@ -75,17 +75,18 @@ def joint_floats(q):
 
 
 def plane(xp, tilt, d, elbow):
-    """Forward kinematics in the arm's vertical plane: ``(a, cos t, sin t, cos(t + e), sin(t + e), r, z)``.
+    """Forward kinematics in the arm's vertical plane: ``(a, cos t, sin t, l cos(t + e), l sin(t + e), r, z)``.
 
-    ``a = 1 + d`` is the upper arm's length, ``r = a cos t + cos(t + e)`` the tip's horizontal reach and
-    ``z = a sin t + sin(t + e)`` its height (``arm.py``'s module docstring). Floats (xp = ``Floats``) or
-    arrays (xp = numpy).
+    ``a = 1 + d`` is the upper arm's length, ``l (cos(t + e), sin(t + e))`` the lower arm (l = 1 m),
+    ``r = a cos t + l cos(t + e)`` the tip's horizontal reach and ``z = a sin t + l sin(t + e)`` its height
+    (``arm.py``'s module docstring). Floats (xp = ``Floats``) or arrays (xp = numpy).
     """
     cos, sin = xp.cos, xp.sin
     a = UPPER_ARM + d
     c_t, s_t = cos(tilt), sin(tilt)
-    c_te, s_te = cos(tilt + elbow), sin(tilt + elbow)
-    return a, c_t, s_t, c_te, s_te, a * c_t + LOWER_ARM * c_te, a * s_t + LOWER_ARM * s_te
+    lower = tilt + elbow  # the lower arm's angle above the horizontal
+    l_c, l_s = LOWER_ARM * cos(lower), LOWER_ARM * sin(lower)
+    return a, c_t, s_t, l_c, l_s, a * c_t + l_c, a * s_t + l_s
 
 
 def tip(xp, pan, tilt, d, elbow):
@@ -100,9 +101,8 @@ def jacobian_rows(xp, pan, tilt, d, elbow):
     In the plane tilt moves the tip by (-z, r), d by (cos t, sin t), elbow by l (-sin(t+e), cos(t+e));
     the radial part is then turned by pan, and pan itself moves the tip sideways with lever arm r.
     """
-    _, c_t, s_t, c_te, s_te, r, z = plane(xp, tilt, d, elbow)
+    _, c_t, s_t, l_c, l_s, r, z = plane(xp, tilt, d, elbow)
     c_pan, s_pan = xp.cos(pan), xp.sin(pan)
-    l_s, l_c = LOWER_ARM * s_te, LOWER_ARM * c_te
     return (-r * s_pan, -z * c_pan, c_t * c_pan, -l_s * c_pan,
             r * c_pan, -z * s_pan, c_t * s_pan, -l_s * s_pan,
             r - r, r, s_t, l_c)  # r - r: a 0.0, or an array of zeros
@@ -183,15 +183,13 @@ def plane_step(parts, e_rad, e_z, w_d, lam2):
     In the plane J is B = [[-z, cos t, -l sin(t+e)], [r, sin t, l cos(t+e)]]; ``w_d`` (0.0 or 1.0) drops the d
     column when d is locked or frozen at a limit. Returns (dtilt, dd, delbow, det) with det = det(B B^T + lam2).
     """
-    a, c_t, s_t, c_te, s_te, r, z = parts
-    l = LOWER_ARM
+    a, c_t, s_t, l_c, l_s, r, z = parts  # l_c, l_s: the lower arm, l (cos(t+e), sin(t+e))
     minus_z = -z
     wc, ws = w_d * c_t, w_d * s_t  # the d column, (cos t, sin t), or 0
-    ls, lc = (l * l) * s_te, (l * l) * c_te
     # M = B B^T (+ lam2 I), a symmetric 2 x 2 per row.
-    m11 = z * z + wc * c_t + ls * s_te
-    m12 = minus_z * r + wc * s_t - ls * c_te
-    m22 = r * r + ws * s_t + lc * c_te
+    m11 = z * z + wc * c_t + l_s * l_s
+    m12 = minus_z * r + wc * s_t - l_s * l_c
+    m22 = r * r + ws * s_t + l_c * l_c
     if lam2:
         m11 += lam2
         m22 += lam2
@@ -199,7 +197,7 @@ def plane_step(parts, e_rad, e_z, w_d, lam2):
     safe = det + (det <= 0.0)  # det, or 1 where J is singular (the caller reports those rows)
     y1 = (m22 * e_rad - m12 * e_z) / safe
     y2 = (m11 * e_z - m12 * e_rad) / safe
-    return minus_z * y1 + r * y2, wc * y1 + ws * y2, l * (-s_te * y1 + c_te * y2), det
+    return minus_z * y1 + r * y2, wc * y1 + ws * y2, l_c * y2 - l_s * y1, det
 
 
 def step(arm, Q, parts, error, lam2, L, singular_tol):
