@@ -991,7 +991,7 @@ def _execute(arm, release, hoops, opts, record):
     """``predict`` with the options as given: choose, track, fly."""
     choice = choose(arm, release, hoops, opts)
     tracked = track(arm, arm.home, segments(arm, opts, choice), rate=opts.rate, tracking=opts.tracking,
-                    order=opts.order, record=record)
+                    order=opts.order, record=record, stop_after=None if record else RELEASE_SEGMENT)
     q_pick = tracked.q_end[:, PICKUP_SEGMENT]
     q_rel, qdot_rel = tracked.q_end[:, RELEASE_SEGMENT], tracked.qdot_end[:, RELEASE_SEGMENT]
     picked_up = np.linalg.norm(arm.fk(q_pick) - opts.pile, axis=-1) <= PICKUP_TOLERANCE

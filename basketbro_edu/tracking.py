@@ -97,7 +97,8 @@ def per_joint_clamp(q_now, q_spline, qdot_spline, limits, dt):
     return q, qdot
 
 
-def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, record=True, clamp=per_joint_clamp):
+def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, record=True, clamp=per_joint_clamp,
+          stop_after=None):
     """Execute a chain of segments from ``q_start`` (at rest) for a batch of shots; returns ``Tracked``.
 
     Parameters
@@ -121,6 +122,10 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
     clamp:
         How the limits are enforced at each sample of the clamped tracker: ``per_joint_clamp`` (the report's)
         or any function with its signature.
+    stop_after:
+        None, or with ``record=False`` a segment index s: a shot already clamped by the end of segment s is not
+        followed further (its later segment ends are nan and unclamped). A make map stops at the release: nothing
+        after it changes a clamped shot's outcome.
 
     >>> from basketbro_edu.arm import Arm
     >>> arm = Arm()
@@ -134,6 +139,9 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         raise ValueError(f"order must be 3 (cubic) or 5 (quintic), got {order!r}")
     rate = as_scalar(rate, "rate", "sample rate in Hz", low=RATE_RANGE[0], high=RATE_RANGE[1])
     record = as_flag(record, "record")
+    if stop_after is not None:
+        if record or isinstance(stop_after, bool) or not isinstance(stop_after, (int, np.integer)) or stop_after < 0:
+            raise ValueError(f"stop_after must be None, or a segment index >= 0 with record=False, got {stop_after!r}")
     if isinstance(segments, (str, bytes)) or not hasattr(segments, "__len__") or len(segments) == 0:
         raise ValueError(f"segments must be a non-empty sequence of (steps, q_target, qdot_target), got {segments!r}")
     steps, state, targets = _targets(segments, q_start)
@@ -184,8 +192,21 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         # last re-spline's: the cubic re-spline ignores the start acceleration (boundary_matrix), so the loop goes
         # on as if it had stepped through the segments before, to rounding.
         start = state[rows] if f == 0 else targets[f - 1][rows]
-        part = _follow_clamped(arm, start, steps[f:], [g[rows] for g in targets[f:]], dt, order, clamp, record)
-        q_end[rows, f:], qdot_end[rows, f:], sat_segment[rows, f:] = part[:3]
+        legs = [(f, S)]
+        if stop_after is not None and f <= stop_after < S - 1 and order == 3:
+            legs = [(f, stop_after + 1), (stop_after + 1, S)]
+        for first_segment, end in legs:
+            if not len(rows):
+                break
+            part = _follow_clamped(arm, start, steps[first_segment:end],
+                                   [g[rows] for g in targets[first_segment:end]], dt, order, clamp, record)
+            q_end[rows, first_segment:end], qdot_end[rows, first_segment:end] = part[:2]
+            sat_segment[rows, first_segment:end] = part[2]
+            if end < S:  # the stop: only the shots not clamped yet go on (a cubic ignores the start acceleration)
+                q_end[rows, end:] = qdot_end[rows, end:] = np.nan
+                rows = rows[~part[2].any(axis=(1, 2))]
+                start = np.zeros((len(rows), 3, 4))
+                start[:, 0], start[:, 1] = q_end[rows, end - 1], qdot_end[rows, end - 1]
         if record:
             Q[rows, k + 1:], Qdot[rows, k + 1:], Sat[rows, k + 1:] = (a[:, 1:] for a in part[3:])
     return Tracked(t, Q if record else None, Qdot if record else None, Sat if record else None,

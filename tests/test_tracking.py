@@ -76,9 +76,26 @@ def test_record_false_keeps_only_the_segment_ends_and_agrees():
     np.testing.assert_array_equal(full.saturated_in_segment, light.saturated_in_segment)
 
 
+@pytest.mark.parametrize("stop", [0, 1])
+def test_stop_after_follows_only_the_shots_not_clamped_yet_and_changes_nothing_else(stop):
+    arm = Arm()
+    segments = _random_segments(arm, np.random.default_rng(11), 60)
+    full = track(arm, arm.home, segments, record=False)
+    light = track(arm, arm.home, segments, record=False, stop_after=stop)
+    early = full.saturated_in_segment[:, :stop + 1].any(axis=(1, 2))
+    assert early.any() and (~early).any()  # both kinds in the batch
+    np.testing.assert_array_equal(full.saturated_in_segment[:, :stop + 1], light.saturated_in_segment[:, :stop + 1])
+    np.testing.assert_allclose(light.q_end[:, :stop + 1], full.q_end[:, :stop + 1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(light.q_end[~early], full.q_end[~early], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(light.saturated_in_segment[~early], full.saturated_in_segment[~early])
+    assert np.isnan(light.q_end[early, stop + 1:]).all() and not light.saturated_in_segment[early, stop + 1:].any()
+
+
 @pytest.mark.parametrize(
     "kwargs, name",
     [
+        (dict(stop_after=1, record=True), "stop_after"),
+        (dict(stop_after=-1, record=False), "stop_after"),
         (dict(tracking="exact"), "tracking"),
         (dict(order=4), "order"),
         (dict(rate=0.0), "rate"),
