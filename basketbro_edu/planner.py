@@ -603,7 +603,8 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
     with a candidate within the limits whose ideal ball goes in (``flight.fly_outcomes``). Flight times whose
     ideal ball does not clear the rim's rod (``make_margin``'s test) are flown only with ``rattles``, the
     ``RATTLES`` steepest within the limits. Returns (found (H,), f (H,), c (H,), v0 (H, 3), qdot (H, 4), ratio
-    (H, 4), margin (H, F)) for the found ones."""
+    (H, 4), margin (H, F)) for the found ones, and with ``rattles`` the evaluation of every hoop and flight time
+    (``_evaluate``'s result in the order of T; None if some hoop was not evaluated)."""
     ring = np.array([h.ring_radius for h in hoops])
     contact = np.array([h.contact_distance for h in hoops])
     v_all = (centres - release)[:, None, :] / T[..., None]
@@ -614,6 +615,7 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
     f_best, c_best = np.zeros(H, int), np.zeros(H, int)
     v_best, qdot_best, ratio_best = np.zeros((H, 3)), np.zeros((H, 4)), np.zeros((H, 4))
     F = T.shape[1]
+    evaluation = None
     # a ball whose bottom would start below the floor cannot fly (``predict`` says so)
     airborne = release[2] >= np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS
     # a few flight times at a time, best first: most hoops end in the first round
@@ -624,6 +626,10 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
             break
         cols = order[rows, start:stop]
         v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], T[rows[:, None], cols])
+        if rattles and len(rows) == H:  # every flight time of every hoop, back in the order of T
+            back = np.argsort(cols, axis=1)
+            evaluation = [np.take_along_axis(x, back.reshape(back.shape + (1,) * (x.ndim - 2)), axis=1)
+                          for x in (v0, qdot, ratio, past)]
         within = (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)  # (R, B, C)
         within &= (np.linalg.norm(v0, axis=-1) <= SPEED_RANGE[1])[..., None]  # a flight simulates no faster
         fly_it = within.any(-1) & (margin[rows[:, None], cols] > _CLEAN)
@@ -642,7 +648,7 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
                 found[h], f_best[h], c_best[h] = True, cols[k, jj], c
                 v_best[h], qdot_best[h], ratio_best[h] = v0[k, jj], qdot[k, jj, c], ratio[k, jj, c]
                 fly_it[k] = False
-    return found, f_best, c_best, v_best, qdot_best, ratio_best, margin
+    return found, f_best, c_best, v_best, qdot_best, ratio_best, margin, evaluation
 
 
 def _around(fine, coarse, close):
@@ -724,7 +730,7 @@ def choose(arm, release, hoops, opts):
     rows = np.arange(H)
     quicken = np.zeros(H)
     if strategy.criterion == "make_margin":
-        found, f, c, v0, qdot, ratio, margin = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
+        found, f, c, v0, qdot, ratio, margin, _ = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
         ideal_made = _clean_choice(found, f, margin)
         t = T[rows, f]
         lost = np.flatnonzero(~found)
@@ -749,10 +755,13 @@ def choose(arm, release, hoops, opts):
                         v0[h], qdot[h], ratio[h] = again[3][k], again[4][k], again[5][k]
                 unfound = ~again[0]
                 if unfound.any():  # explained over both passes' flight times
+                    both = None if again[7] is None else [
+                        np.concatenate([first[is_near][unfound], second[unfound]], axis=1)
+                        for first, second in zip(evaluated, again[7])]
                     _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound],
                              np.concatenate([T[near[unfound]], fine[unfound]], axis=1),
                              np.concatenate([margin[near[unfound]], again[6][unfound]], axis=1), status, reason, t, c,
-                             v0, qdot, ratio, quicken)
+                             v0, qdot, ratio, quicken, both)
             if len(far):
                 _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
                          reason, t, c, v0, qdot, ratio, quicken, [part[~is_near] for part in evaluated])
