@@ -21,9 +21,13 @@ Events are solved on the path between samples, not at samples:
 - a rim contact is a root of ``f(t) = |p(t) - nearest point of the rod's centre circle| - (tube + ball)``;
   a backboard contact a root of ``|p(t) - nearest point of the plate| - ball``. Both are bracketed on a
   grid fine enough that the ball moves at most half the contact distance (0.06 m) per step, checked for
-  sign changes and for dips between samples (``f'`` going from negative to positive), then refined by
-  64-section to ``1e-12`` s. Over such a step the distance to a circle or to a convex plate has at most one
-  minimum, so no contact is missed at any speed (no tunnelling).
+  sign changes and for dips between samples (``f'`` going from negative to positive; a dip is narrowed by
+  64-section until it shows a sign change or is proved clear), then refined by safeguarded Newton (bisection
+  whenever a step would leave the bracket) to ``1e-12`` s. Over such a step the distance to a circle or to a
+  convex plate has at most one minimum, so no contact is missed at any speed (no tunnelling). The grid covers
+  only the windows in which the ball is within a contact distance of the rim's plane or of the board's plane
+  (both sets of windows from one solve of their level crossings), and the board's only up to the rim contact
+  found first.
 
 At a contact the velocity is reflected about the contact normal ``n``: ``v' = v - (1 + e) (v . n) n``, with
 the hoop's restitution ``e`` on the normal component and the tangential part kept, so kinetic energy never
@@ -91,10 +95,10 @@ def crossings(z0, vz, az, level):
         q = -0.5 * (vz + np.copysign(np.sqrt(np.maximum(disc, 0.0)), vz))  # stable roots q / (az / 2), c0 / q
         r1, r2 = q / (0.5 * az), c0 / q
         t_line = -c0 / vz                                                    # az = 0: a straight segment
-        para = (az < 0) & (disc > 0)
-        up = np.where(para, np.fmin(r1, r2), np.where((az == 0) & (vz > 0), t_line, np.nan))
-        down = np.where(para, np.fmax(r1, r2), np.where((az == 0) & (vz < 0), t_line, np.nan))
-        return np.where(up > 0, up, np.nan), np.where(down > 0, down, np.nan)
+        para, line = (az < 0) & (disc > 0), az == 0
+        up = np.where(para, np.fmin(r1, r2), np.where(line & (vz > 0), t_line, np.nan))
+        down = np.where(para, np.fmax(r1, r2), np.where(line & (vz < 0), t_line, np.nan))
+    return np.where(up > 0, up, np.nan), np.where(down > 0, down, np.nan)
 
 
 def band_pieces(z0, vz, az, lo, hi, t_end):
@@ -103,15 +107,13 @@ def band_pieces(z0, vz, az, lo, hi, t_end):
     ``inside[k]`` says whether piece ``[breaks[k], breaks[k + 1]]`` lies in the band ``lo <= z <= hi``
     (empty pieces are never inside). Array-wise, like ``crossings``.
     """
-    z0, vz, az = (np.asarray(x, dtype=np.float64)[..., None] for x in (z0, vz, az))
-    levels = np.stack(np.broadcast_arrays(np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)), -1)
-    t_end = np.asarray(t_end, dtype=np.float64)[..., None]
-    times = np.concatenate(crossings(z0, vz, az, levels), axis=-1)
-    times = np.where(np.isnan(times), t_end, np.minimum(times, t_end))
-    breaks = np.concatenate([np.zeros_like(t_end), np.sort(times, axis=-1), t_end], axis=-1)
+    z0, vz, az, lo, hi, t_end = (np.asarray(x, dtype=np.float64)[..., None] for x in (z0, vz, az, lo, hi, t_end))
+    up, down = crossings(z0, vz, az, np.concatenate(np.broadcast_arrays(lo, hi), axis=-1))
+    times = np.fmin(np.concatenate((up, down), axis=-1), t_end)    # a missing crossing (nan) becomes t_end
+    breaks = np.concatenate((np.zeros_like(t_end), np.sort(times, axis=-1), t_end), axis=-1)
     mid = 0.5 * (breaks[..., 1:] + breaks[..., :-1])
     z_mid = z0 + vz * mid + 0.5 * az * mid * mid
-    inside = (z_mid >= levels[..., :1]) & (z_mid <= levels[..., 1:])
+    inside = (z_mid >= lo) & (z_mid <= hi)
     return breaks, inside & (breaks[..., 1:] > breaks[..., :-1])
 
 
@@ -122,56 +124,69 @@ def _path(p, v, a, t):
     return p + v * t + 0.5 * a * t * t, v + a * t
 
 
+def _speed(v, a, t):
+    """|v(t)| = |v + a t|, m/s."""
+    w = v + a * t
+    return math.sqrt(w @ w)
+
+
 def _gap(p, v, a, t, distance, reach):
-    """``f(t) = distance - reach`` and ``f'(t) = n . v(t)`` along the segment."""
+    """``f(t) = distance - reach``, ``f'(t) = n . v(t)`` and the contact normal ``n`` along the segment."""
     position, velocity = _path(p, v, a, t)
     d, n = distance(position)
-    return d - reach, np.sum(n * velocity, axis=-1)
+    return d - reach, (n * velocity).sum(axis=-1), n
 
 
-def _refine(p, v, a, ta, tb, distance, reach):
-    """Last time before contact, given f(ta) > 0 >= f(tb), to TIME_TOL.
+def _refine(p, v, a, ta, tb, gap_a, distance, reach):
+    """Last time before contact and its normal, given f(ta) > 0 >= f(tb) and ``gap_a = (f, f', n)`` at ta,
+    to TIME_TOL.
 
     Safeguarded Newton (bisection whenever a step would leave the bracket), then one step back to the
     clear side of the root.
     """
     def gap(t):
-        f, fp = _gap(p, v, a, [t], distance, reach)
-        return float(f[0]), float(fp[0])
+        f, fp, n = _gap(p, v, a, t, distance, reach)
+        return float(f), float(fp), n
 
-    t, (f, fp) = ta, gap(ta)
+    t, (f, fp, n) = ta, gap_a
+    n_a = n
     for _ in range(100):
         step = -f / fp if fp != 0.0 else math.inf
         if abs(step) <= 0.1 * TIME_TOL:  # Newton has converged at t
             if f > 0.0:
-                return float(t)
+                return t, n
             back = t - TIME_TOL
-            return float(back) if back > ta and gap(back)[0] > 0.0 else float(ta)
+            if back > ta:
+                f_back, _, n_back = gap(back)
+                if f_back > 0.0:
+                    return back, n_back
+            return ta, n_a
         t_new = t + step if ta < t + step < tb else 0.5 * (ta + tb)
-        f_new, fp_new = gap(t_new)
+        f_new, fp_new, n_new = gap(t_new)
         if f_new > 0.0:
-            ta = t_new
+            ta, n_a = t_new, n_new
         else:
             tb = t_new
         if tb - ta <= TIME_TOL:
             break
-        t, f, fp = t_new, f_new, fp_new
-    return float(ta)
+        t, f, fp, n = t_new, f_new, fp_new, n_new
+    return ta, n_a
 
 
 def _dip(p, v, a, ta, tb, distance, reach, speed):
-    """A bracket (ta', tb') of a contact inside a dip of f between ta and tb, or None if f stays positive.
+    """A bracket ``(ta', tb', (f, f', n) at ta')`` of a contact inside a dip of f between ta and tb, or None if f
+    stays positive.
 
     Each pass splits the dip's interval and keeps the piece where f' turns positive; it stops early once the
     Lipschitz bound ``f >= (f_i + f_j - speed h) / 2`` proves that piece clear.
     """
     while tb - ta > TIME_TOL:
         ts = np.linspace(ta, tb, _SECTIONS + 1)
-        f, fp = _gap(p, v, a, ts, distance, reach)
+        f, fp, n = _gap(p, v, a, ts, distance, reach)
         touching = f <= 0.0
         if touching.any():
             j = int(np.argmax(touching))
-            return ts[j - 1], ts[j]
+            return float(ts[j - 1]), float(ts[j]), (float(f[j - 1]), float(fp[j - 1]), n[j - 1])
         j = int(np.argmax(fp[1:] >= 0.0)) + 1
         if f[j - 1] + f[j] > speed * (ts[j] - ts[j - 1]):
             return None
@@ -185,67 +200,80 @@ def first_contact(p, v, a, windows, distance, reach):
     Returns ``(t, unit normal)``. A ball touching at ``t = 0`` counts only if it is moving in.
     """
     for ta, tb in windows:
-        speed = max(np.linalg.norm(v + a * ta), np.linalg.norm(v + a * tb), 1e-9)
+        speed = max(_speed(v, a, ta), _speed(v, a, tb), 1e-9)
         step = min(MAX_STEP, 0.5 * reach / speed)
         ts = np.linspace(ta, tb, max(2, int(math.ceil((tb - ta) / step)) + 1))
-        f, fp = _gap(p, v, a, ts, distance, reach)
+        f, fp, n = _gap(p, v, a, ts, distance, reach)
         h = ts[1] - ts[0]
         if f[0] <= 0.0:
             if fp[0] < 0.0:
-                return float(ta), distance(_path(p, v, a, ta)[0])[1]
+                return ta, n[0]
             positive = f > 0.0
             if not positive.any():
                 continue
             k = int(np.argmax(positive))  # leaving an initial overlap: search from the first clear sample
-            ts, f, fp = ts[k:], f[k:], fp[k:]
+            ts, f, fp, n = ts[k:], f[k:], fp[k:], n[k:]
         crossing = (f[:-1] > 0.0) & (f[1:] <= 0.0)
         dip = (fp[:-1] < 0.0) & (fp[1:] > 0.0) & (f[:-1] + f[1:] <= speed * h)
-        for i in np.flatnonzero(crossing | dip):
-            bracket = (ts[i], ts[i + 1]) if crossing[i] else _dip(p, v, a, ts[i], ts[i + 1], distance, reach, speed)
+        for i in (crossing | dip).nonzero()[0]:
+            if crossing[i]:
+                bracket = float(ts[i]), float(ts[i + 1]), (float(f[i]), float(fp[i]), n[i])
+            else:
+                bracket = _dip(p, v, a, ts[i], ts[i + 1], distance, reach, speed)
             if bracket is not None:
-                t = _refine(p, v, a, bracket[0], bracket[1], distance, reach)
-                return t, distance(_path(p, v, a, t)[0])[1]
+                return _refine(p, v, a, *bracket, distance, reach)
     return None
 
 
 def _windows(z0, vz, az, lo, hi, t_end):
-    """The times in [0, t_end] with z in [lo, hi], widened by _BAND_PAD so a contact never sits on an end."""
-    breaks, inside = band_pieces(z0, vz, az, lo - _BAND_PAD, hi + _BAND_PAD, t_end)
-    return [(float(breaks[k]), float(breaks[k + 1])) for k in np.flatnonzero(inside)]
+    """Per band k, the times in [0, t_end] with ``z_k`` in ``[lo_k, hi_k]``, widened by _BAND_PAD so a contact
+    never sits on an end: a list of ``[(ta, tb), ...]``, one per band (all bands in one ``band_pieces``)."""
+    breaks, inside = band_pieces(z0, vz, az, np.subtract(lo, _BAND_PAD), np.add(hi, _BAND_PAD),
+                                 np.full(len(lo), t_end))
+    return [[(b[k], b[k + 1]) for k, piece in enumerate(pieces) if piece] for b, pieces in zip(breaks.tolist(),
+                                                                                          inside.tolist())]
 
 
 # --- one event step -------------------------------------------------------------------------------------
 
 def _next_event(p, v, a, span, hoop, rule, from_below):
     """The first event within ``span`` s of the segment start: ``((kind, t, normal) or None, from_below)``."""
-    level = hoop.floor_z + BALL_RADIUS
+    level, zc = hoop.floor_z + BALL_RADIUS, hoop.center[2]
     if p[2] <= level and v[2] <= 0.0:
         return ("floor", 0.0, None), from_below
     # how far the ball can get within the span: events beyond that reach are skipped without solving
     travel = math.sqrt(float(np.dot(v, v))) * span + 0.5 * math.sqrt(float(np.dot(a, a))) * span * span
-    t_floor = float(crossings(p[2], v[2], a[2], level)[1]) if p[2] - travel <= level else math.nan
+    (_, up), (t_floor, down) = (x.tolist() for x in crossings(p[2], v[2], a[2], [level, zc]))  # floor, rim plane
+    if p[2] - travel > level:
+        t_floor = math.nan
     horizon = min(span, t_floor) if t_floor == t_floor else span
 
     contact = None
     if rule == "regulation":
-        zc, reach = hoop.center[2], hoop.contact_distance
+        # the rim (a contact distance from the rod's centre circle) and the board (a ball radius from the plate)
+        # are searched where the ball is within their bands: heights about the rim plane, distances from the
+        # board's plane
+        n, board, reach = hoop.facing, hoop.backboard_center, hoop.contact_distance
+        searches = []
         if math.dist(p, hoop.center) - travel <= hoop.ring_radius + reach:
-            rim = first_contact(p, v, a, _windows(p[2], v[2], a[2], zc - reach, zc + reach, horizon),
-                                lambda x: _rim_distance(x, hoop.center, hoop.ring_radius), reach)
-            if rim is not None:
-                contact, horizon = ("rim", rim[0], rim[1]), rim[0]
-        n, board = hoop.facing, hoop.backboard_center
+            searches.append(("rim", p[2], v[2], a[2], zc - reach, zc + reach, reach,
+                             lambda x: _rim_distance(x, hoop.center, hoop.ring_radius)))
         if math.dist(p, board) - travel <= 0.5 * math.hypot(hoop.backboard_width, hoop.backboard_height) + BALL_RADIUS:
-            q0, qv, qa = np.dot(p - board, n), np.dot(v, n), np.dot(a, n)
-            hit = first_contact(p, v, a, _windows(q0, qv, qa, -BALL_RADIUS, BALL_RADIUS, horizon),
-                                lambda x: _board_distance(x, board, n, hoop.backboard_width,
-                                                          hoop.backboard_height), BALL_RADIUS)
-            if hit is not None and hit[0] < horizon:
-                contact, horizon = ("backboard", hit[0], hit[1]), hit[0]
+            searches.append(("backboard", np.dot(p - board, n), np.dot(v, n), np.dot(a, n), -BALL_RADIUS,
+                             BALL_RADIUS, BALL_RADIUS, lambda x: _board_distance(x, board, n, hoop.backboard_width,
+                                                                                  hoop.backboard_height)))
+        if searches:
+            kinds, z0, vz, az, lo, hi, reaches, distances = zip(*searches)
+            for kind, windows, reach, distance in zip(kinds, _windows(z0, vz, az, lo, hi, horizon), reaches,
+                                                      distances):
+                # only before the contact found so far: the windows end there
+                windows = [(ta, min(tb, horizon)) for ta, tb in windows if ta < horizon]
+                hit = first_contact(p, v, a, windows, distance, reach)
+                if hit is not None and hit[0] < horizon:
+                    contact, horizon = (kind, hit[0], hit[1]), hit[0]
 
-    if abs(p[2] - hoop.center[2]) > travel:
+    if abs(p[2] - zc) > travel:
         return (contact or (("floor", t_floor, None) if t_floor == t_floor and t_floor <= span else None)), from_below
-    up, down = (float(x) for x in crossings(p[2], v[2], a[2], hoop.center[2]))
     make_r = hoop.make_radius(rule)
     for t, going_down in sorted((t, k == 1) for k, t in enumerate((up, down)) if t == t and t <= horizon):
         x, y = p[0] + v[0] * t + 0.5 * a[0] * t * t - hoop.center[0], p[1] + v[1] * t + 0.5 * a[1] * t * t - hoop.center[1]

@@ -162,14 +162,13 @@ def rim_distance(points, center, ring_radius):
 
 def _rim_distance(points, center, ring_radius):
     """``rim_distance`` on checked arrays (the flight's contact search calls it thousands of times)."""
-    rel = np.asarray(points, dtype=np.float64) - center
+    rel = np.subtract(points, center, dtype=np.float64)
     rho = np.hypot(rel[..., 0], rel[..., 1])
     on_axis = rho < 1e-12  # there take the circle point toward +x
-    safe = np.where(on_axis, 1.0, rho)
-    ux = np.where(on_axis, 1.0, rel[..., 0] / safe)
-    uy = np.where(on_axis, 0.0, rel[..., 1] / safe)
-    radius = np.asarray(ring_radius)
-    offset = np.stack([rel[..., 0] - radius * ux, rel[..., 1] - radius * uy, rel[..., 2]], axis=-1)
+    # the nearest circle point lies in the point's own horizontal direction u = (x, y) / rho
+    u = np.where(on_axis[..., None], (1.0, 0.0), rel[..., :2] / np.where(on_axis, 1.0, rho)[..., None])
+    offset = rel.copy()
+    offset[..., :2] -= np.asarray(ring_radius)[..., None] * u
     distance = np.sqrt(np.einsum("...i,...i->...", offset, offset))
     return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
 
@@ -202,17 +201,17 @@ def board_distance(points, center, normal, width, height):
 
 def _board_distance(points, center, normal, width, height):
     """``board_distance`` on checked arrays."""
-    rel = np.asarray(points, dtype=np.float64) - center
+    rel = np.subtract(points, center, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64)
-    u = np.stack([-normal[..., 1], normal[..., 0], np.zeros_like(normal[..., 0])], axis=-1)
-    across = np.sum(rel * u, axis=-1)
+    u = normal[..., [1, 0, 2]] * (-1.0, 1.0, 0.0)   # z x normal: horizontal, in the plate
+    across = (rel * u).sum(axis=-1)
     half_w, half_h = np.asarray(width) / 2, np.asarray(height) / 2
     du = across - np.minimum(np.maximum(across, -half_w), half_w)   # beyond the plate's side edges
     dz = rel[..., 2] - np.minimum(np.maximum(rel[..., 2], -half_h), half_h)
-    dn = np.sum(rel * normal, axis=-1)
+    dn = (rel * normal).sum(axis=-1)
     offset = dn[..., None] * normal + du[..., None] * u
     offset[..., 2] += dz
-    distance = np.linalg.norm(offset, axis=-1)
+    distance = np.sqrt((offset * offset).sum(axis=-1))
     return distance, offset / np.where(distance == 0.0, 1.0, distance)[..., None]
 
 
