@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from basketbro_edu import ballistics as B
@@ -221,6 +221,29 @@ def test_fly_outcomes_equals_fly_on_thousands_of_random_shots():
     np.testing.assert_allclose(t_made, [f.t_made for f in flights], rtol=0, atol=1e-12)
     assert 0.1 < made.mean() < 0.9                       # the sample holds makes and misses
     assert np.mean([bool(contacts(f)) for f in flights]) > 0.3
+
+
+near_rim_shot = st.tuples(st.floats(-0.4, 0.4), st.floats(-0.4, 0.4), st.floats(-0.2, 0.5),   # target offset, m
+                          st.floats(0.4, 1.6),                                                 # flight time, s
+                          st.floats(-0.8, 0.8), st.floats(-0.8, 0.8), st.floats(-0.4, 0.4))    # release offset, m
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(near_rim_shot, min_size=1, max_size=6), st.floats(0, 2 * np.pi), st.floats(0.0, 1.0),
+       st.floats(0.0, 1.0))
+def test_fly_outcomes_equals_fly_on_shots_that_come_near_the_rim_and_the_board(shots, heading, e_rim, e_board):
+    # aimed within a rim radius or so of the hoop, from releases that face the board at any angle: most touch
+    # the rim or the board, so the batch path hands them to the exact event solver
+    hoop = Hoop(DEFAULT_HOOP, facing=[np.cos(heading), np.sin(heading), 0.0], rim_restitution=e_rim,
+                backboard_restitution=e_board)
+    shots = np.array(shots)
+    targets = hoop.center + shots[:, :3]
+    releases = hoop.center + 4.0 * hoop.facing + shots[:, 4:] + [0.0, 0.0, -0.35]
+    velocities = B.release_velocity(releases, targets, shots[:, 3])
+    made, t_made = fly_outcomes(releases, velocities, hoop)
+    flights = [fly(p, v, hoop) for p, v in zip(releases, velocities)]
+    np.testing.assert_array_equal(made, [f.made for f in flights])
+    np.testing.assert_allclose(t_made, [f.t_made for f in flights], rtol=0, atol=1e-12)
 
 
 def test_fly_outcomes_with_one_hoop_per_shot_and_the_report_rule():
