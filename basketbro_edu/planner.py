@@ -624,29 +624,32 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
                               & (margin[np.arange(H), order[:, start]] > (-np.inf if rattles else _CLEAN)))
         if not len(rows):
             break
-        cols = order[rows, start:stop]
-        v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], T[rows[:, None], cols])
-        if rattles and len(rows) == H:  # every flight time of every hoop, back in the order of T
-            back = np.argsort(cols, axis=1)
-            evaluation = [np.take_along_axis(x, back.reshape(back.shape + (1,) * (x.ndim - 2)), axis=1)
-                          for x in (v0, qdot, ratio, past)]
+        cols = order[rows, start:stop]  # in margin order
+        # with ``rattles`` every flight time, evaluated in the order of T: ``at`` maps margin order to evaluated order
+        at = cols if rattles else np.broadcast_to(np.arange(stop - start), cols.shape)
+        times = T[rows] if rattles else T[rows[:, None], cols]
+        v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], times)
+        if rattles and len(rows) == H:
+            evaluation = [v0, qdot, ratio, past]
         within = (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)  # (R, B, C)
         within &= (np.linalg.norm(v0, axis=-1) <= SPEED_RANGE[1])[..., None]  # a flight simulates no faster
-        fly_it = within.any(-1) & (margin[rows[:, None], cols] > _CLEAN)
+        allowed = np.take_along_axis(within.any(-1), at, axis=1)  # (R, B) in margin order
+        fly_it = allowed & (margin[rows[:, None], cols] > _CLEAN)
         if rattles:  # and the steepest flat ones within the limits
-            flat = within.any(-1) & ~fly_it
+            flat = allowed & ~fly_it
             fly_it |= flat & (np.cumsum(flat, axis=1) <= RATTLES)
         # fly each hoop's next candidate in margin order until one goes in (usually the first does)
         while fly_it.any():
             i = np.flatnonzero(fly_it.any(1))
             j = np.argmax(fly_it[i], axis=1)
             fly_it[i, j] = False
-            made = fly_outcomes(np.broadcast_to(release, (len(i), 3)), v0[i, j], [hoops[rows[k]] for k in i])[0]
-            for k, jj in zip(i[made], j[made]):
+            e = at[i, j]
+            made = fly_outcomes(np.broadcast_to(release, (len(i), 3)), v0[i, e], [hoops[rows[k]] for k in i])[0]
+            for k, jj, ee in zip(i[made], j[made], e[made]):
                 h = rows[k]
-                c = int(np.argmin(np.where(within[k, jj], score(ratio[k, jj]), np.inf)))
+                c = int(np.argmin(np.where(within[k, ee], score(ratio[k, ee]), np.inf)))
                 found[h], f_best[h], c_best[h] = True, cols[k, jj], c
-                v_best[h], qdot_best[h], ratio_best[h] = v0[k, jj], qdot[k, jj, c], ratio[k, jj, c]
+                v_best[h], qdot_best[h], ratio_best[h] = v0[k, ee], qdot[k, ee, c], ratio[k, ee, c]
                 fly_it[k] = False
     return found, f_best, c_best, v_best, qdot_best, ratio_best, margin, evaluation
 
