@@ -449,9 +449,10 @@ def fly_outcomes(positions, velocities, hoops, *, t0=0.0, rule=None, t_max=T_MAX
     ``positions`` and ``velocities`` are ``(3,)`` or ``(N, 3)``; ``hoops`` a Hoop, a sequence of N Hoops,
     or ``(3,)`` / ``(N, 3)`` centres (default Hoops). The outcome equals ``fly``'s (exact integrator) for
     every shot: each flight's rim-plane and floor crossings are solved as arrays, and a flight whose path
-    provably stays clear of the rim and the backboard (sampled distances with a Lipschitz bound, the ball
-    moving no faster than its speed at the ends of each window) is decided by them; the few that come near
-    the rim or the board go through ``fly``'s exact event solver. Inputs have ``fly``'s ranges.
+    provably stays clear of the rim and the backboard is decided by them; the few that come near the rim or
+    the board go through ``fly``'s exact event solver. Clearance is proved in closed form where it can be
+    (the ball's horizontal distance from the rim's axis, its distance beyond the board's edges), elsewhere
+    from sampled distances with a Lipschitz bound. Inputs have ``fly``'s ranges.
 
     >>> made, t_made = fly_outcomes([[4.5, 0, 2.55], [4.0, 0, 2.55]], [0, 0, 0], [4.5, 0, 1.55])
     >>> made.tolist(), round(float(t_made[0]), 6)
@@ -508,36 +509,108 @@ def _hoop_at(hoops, H, i):
 
 
 def _clear_of(P, V, az, t_end, H, which):
-    """True where the path over [0, t_end] provably keeps out of contact with the rim and the board."""
+    """True where the path over [0, t_end] provably keeps out of contact with the rim and the board.
+
+    Each piece of the path within the rim's height band, or within a ball radius of the board's plane, is
+    first bounded in closed form (``_rim_pieces_clear``, ``_board_pieces_clear``); only the pieces these
+    bounds cannot clear are sampled (``_sampled_clear``).
+    """
     clear = ~which
     idx = np.flatnonzero(which)
     p, v, a, t_end = P[idx], V[idx], az[idx], t_end[idx]
     acc = np.zeros((len(idx), 3))
     acc[:, 2] = a
+    center, zc = H["center"][idx], H["center"][idx, 2]
     reach_rim = H["tube_radius"][idx] + BALL_RADIUS
-    zc = H["center"][idx, 2]
     ring = H["rim_radius"][idx] + H["tube_radius"][idx]
     n, board = H["facing"][idx], H["backboard_center"][idx]
-    checks = [
-        (band_pieces(p[:, 2], v[:, 2], a, zc - reach_rim - _BAND_PAD, zc + reach_rim + _BAND_PAD, t_end), reach_rim,
-         lambda x: _rim_distance(x, H["center"][idx, None, None], ring[:, None, None])[0]),
-        (band_pieces(np.sum((p - board) * n, axis=1), np.sum(v * n, axis=1), np.sum(acc * n, axis=1),
-                     -BALL_RADIUS - _BAND_PAD, BALL_RADIUS + _BAND_PAD, t_end), np.full(len(idx), BALL_RADIUS),
-         lambda x: _board_distance(x, board[:, None, None], n[:, None, None], H["backboard_width"][idx, None, None],
-                                  H["backboard_height"][idx, None, None])[0]),
-    ]
+    width, height = H["backboard_width"][idx], H["backboard_height"][idx]
+    rim_breaks, rim_in = band_pieces(p[:, 2], v[:, 2], a, zc - reach_rim - _BAND_PAD, zc + reach_rim + _BAND_PAD,
+                                     t_end)
+    board_breaks, board_in = band_pieces(np.sum((p - board) * n, axis=1), np.sum(v * n, axis=1),
+                                         np.sum(acc * n, axis=1), -BALL_RADIUS - _BAND_PAD, BALL_RADIUS + _BAND_PAD,
+                                         t_end)
+    rim_open = rim_in & ~_rim_pieces_clear(p, v, rim_breaks[:, :-1], rim_breaks[:, 1:], center, ring, reach_rim)
+    board_open = board_in & ~_board_pieces_clear(p, v, a, board_breaks[:, :-1], board_breaks[:, 1:], board, n,
+                                                 width, height)
     ok = np.ones(len(idx), dtype=bool)
-    s = np.linspace(0.0, 1.0, _CLEARANCE_SAMPLES)
-    for (breaks, pieces), reach, distance in checks:
-        ta, tb = breaks[:, :-1], breaks[:, 1:]                       # (m, 5)
-        ts = ta[..., None] + (tb - ta)[..., None] * s                # (m, 5, S)
-        pos = p[:, None, None] + v[:, None, None] * ts[..., None] + 0.5 * acc[:, None, None] * ts[..., None] ** 2
-        f = distance(pos) - reach[:, None, None]
-        speed = np.maximum(np.linalg.norm(v[:, None] + acc[:, None] * ta[..., None], axis=-1),
-                           np.linalg.norm(v[:, None] + acc[:, None] * tb[..., None], axis=-1))
-        h = (tb - ta) / (_CLEARANCE_SAMPLES - 1)
-        bound = 0.5 * (f[..., 1:] + f[..., :-1]) - 0.5 * (speed * h)[..., None]
-        piece_ok = np.all(bound > _CLEARANCE_MARGIN, axis=-1) | ~pieces
-        ok &= np.all(piece_ok, axis=-1)
+    shot, piece = np.nonzero(rim_open)
+    ok[shot[~_sampled_clear(p[shot], v[shot], acc[shot], rim_breaks[shot, piece], rim_breaks[shot, piece + 1],
+                            reach_rim[shot],
+                            lambda x: _rim_distance(x, center[shot, None], ring[shot, None])[0])]] = False
+    shot, piece = np.nonzero(board_open & ok[:, None])      # a shot already near the rim needs no board check
+    ok[shot[~_sampled_clear(p[shot], v[shot], acc[shot], board_breaks[shot, piece], board_breaks[shot, piece + 1],
+                            np.full(len(shot), BALL_RADIUS),
+                            lambda x: _board_distance(x, board[shot, None], n[shot, None], width[shot, None],
+                                                      height[shot, None])[0])]] = False
     clear[idx] = ok
     return clear
+
+
+def _rim_pieces_clear(p, v, ta, tb, center, ring, reach):
+    """True where the ball stays more than ``reach`` from the rod's centre circle over each piece ``[ta, tb]``.
+
+    Shots ``(m,)`` start at ``p`` with velocity ``v`` ``(m, 3)``; pieces are ``(m, K)``. A point at horizontal
+    distance ``rho`` from the hoop's axis is at least ``|rho - ring|`` from the circle (the rest of the
+    distance is the height above the rim plane). Gravity is vertical, so the horizontal motion is a straight
+    line at constant speed: over a piece ``rho`` is smallest at the segment's point nearest the axis and
+    largest at an end. A piece is clear if the ball stays outside ``ring + reach`` or inside ``ring - reach``.
+    """
+    w0, vh = (p - center)[:, :2, None], v[:, :2, None]
+    vv = np.sum(vh * vh, axis=1)
+    t_near = np.clip(-np.sum(w0 * vh, axis=1) / np.where(vv > 0, vv, 1.0), ta, tb)
+
+    def rho(t):
+        w = w0 + vh * t[:, None]
+        return np.hypot(w[:, 0], w[:, 1])
+
+    ring, reach = ring[:, None], reach[:, None]
+    outside = rho(t_near) - ring - reach > _CLEARANCE_MARGIN
+    inside = ring - np.maximum(rho(ta), rho(tb)) - reach > _CLEARANCE_MARGIN
+    return outside | inside
+
+
+def _board_pieces_clear(p, v, az, ta, tb, board, normal, width, height):
+    """True where the ball stays more than a ball radius beyond the plate's edges over each piece ``[ta, tb]``.
+
+    Shapes as in ``_rim_pieces_clear``. In the plate's frame the offset from its centre splits into three
+    orthogonal parts (along the normal, across along ``u = z x normal``, and up), so the distance to the plate
+    is at least how far the ball is beyond a side edge, and at least how far above the top or below the bottom
+    edge. ``across`` is linear in t (the horizontal motion), the height a parabola: their ranges over a piece
+    are at its ends and, for the height, at the apex. Only for a horizontal unit normal (the split needs it).
+    """
+    rel = p - board
+    u = normal[:, [1, 0, 2]] * (-1.0, 1.0, 0.0)
+    x0, xv = np.sum(rel * u, axis=1)[:, None], np.sum(v * u, axis=1)[:, None]
+    xa, xb = x0 + xv * ta, x0 + xv * tb
+    side = (width / 2 + BALL_RADIUS + _CLEARANCE_MARGIN)[:, None]
+    beside = (np.minimum(xa, xb) > side) | (np.maximum(xa, xb) < -side)
+    z0, vz, az = rel[:, 2, None], v[:, 2, None], az[:, None]
+    apex = np.clip(-vz / np.where(az < 0, az, -1.0), ta, tb)
+    apex = np.where(az < 0, apex, ta)
+
+    def z(t):
+        return z0 + vz * t + 0.5 * az * t * t
+
+    za, zb, zt = z(ta), z(tb), z(apex)
+    level = (height / 2 + BALL_RADIUS + _CLEARANCE_MARGIN)[:, None]
+    off = (np.minimum(np.minimum(za, zb), zt) > level) | (np.maximum(np.maximum(za, zb), zt) < -level)
+    flat = ((normal[:, 2] == 0) & (np.abs(np.hypot(normal[:, 0], normal[:, 1]) - 1.0) < 1e-12))[:, None]
+    return flat & (beside | off)
+
+
+def _sampled_clear(p, v, acc, ta, tb, reach, distance):
+    """True where a piece ``[ta, tb]`` keeps ``distance`` above ``reach``: one piece per row ``(k,)``.
+
+    ``distance`` takes points ``(k, S, 3)``. The ball moves no faster than its speed at the piece's ends (the
+    speed of a parabola is largest at an end), so between samples ``h`` s apart the distance dips at most
+    ``speed * h / 2`` below the mean of the two sampled values.
+    """
+    s = np.linspace(0.0, 1.0, _CLEARANCE_SAMPLES)
+    ts = (ta[:, None] + (tb - ta)[:, None] * s)[..., None]                # (k, S, 1)
+    pos = p[:, None] + v[:, None] * ts + 0.5 * acc[:, None] * ts ** 2
+    f = distance(pos) - reach[:, None]
+    speed = np.maximum(np.linalg.norm(v + acc * ta[:, None], axis=-1), np.linalg.norm(v + acc * tb[:, None], axis=-1))
+    h = (tb - ta) / (_CLEARANCE_SAMPLES - 1)
+    bound = 0.5 * (f[:, 1:] + f[:, :-1]) - 0.5 * (speed * h)[:, None]
+    return np.all(bound > _CLEARANCE_MARGIN, axis=-1)
