@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from basketbro_edu import ballistics as B
 from basketbro_edu.court import BALL_RADIUS, DEFAULT_HOOP, DEFAULT_RELEASE, G
-from basketbro_edu.flight import STUCK_TIME, fly, fly_outcomes
+from basketbro_edu.flight import STUCK_TIME, _board_pieces_clear, _rim_pieces_clear, fly, fly_outcomes
 from basketbro_edu.hoop import Hoop
 
 HOOP = Hoop(DEFAULT_HOOP)
@@ -244,6 +244,73 @@ def test_fly_outcomes_equals_fly_on_shots_that_come_near_the_rim_and_the_board(s
     flights = [fly(p, v, hoop) for p, v in zip(releases, velocities)]
     np.testing.assert_array_equal(made, [f.made for f in flights])
     np.testing.assert_allclose(t_made, [f.t_made for f in flights], rtol=0, atol=1e-12)
+
+
+def path_through(point, heading, elevation, speed, T):
+    """Start state (p0, v0) of a free flight whose centre passes ``point`` at ``T`` s moving at ``speed`` m/s."""
+    v_T = speed * np.array([np.cos(elevation) * np.cos(heading), np.cos(elevation) * np.sin(heading),
+                            np.sin(elevation)])
+    v0 = v_T - GRAVITY * T
+    return point - v0 * T - 0.5 * GRAVITY * T**2, v0
+
+
+def pieces_clear(hoop, p0, v0, ta, tb):
+    """The closed-form clearance tests of the batch path for one flight over pieces ``ta``, ``tb`` (K,) s."""
+    one = lambda x: np.array([x])
+    ta, tb = one(ta), one(tb)
+    rim = _rim_pieces_clear(one(p0), one(v0), ta, tb, one(hoop.center), one(hoop.ring_radius),
+                            one(hoop.contact_distance))[0]
+    board = _board_pieces_clear(one(p0), one(v0), one(-G), ta, tb, one(hoop.backboard_center), one(hoop.facing),
+                                one(hoop.backboard_width), one(hoop.backboard_height))[0]
+    return rim, board
+
+
+def test_the_closed_form_tests_clear_a_drop_through_the_centre_and_a_pass_beside_the_rim_but_not_a_touch():
+    above = HOOP.center + [0.0, 0.0, 0.5]
+    through, beside, touching = ([above + [dx, 0.0, 0.0], [0.0, 0.0, 0.0]] for dx in (0.0, -0.6, -HOOP.ring_radius))
+    for (p0, v0), expected in ((through, True), (beside, True), (touching, False)):
+        rim, _ = pieces_clear(HOOP, p0, v0, [0.2], [0.45])              # the ball passes the rim plane at 0.32 s
+        assert rim[0] == expected
+    _, board = pieces_clear(HOOP, HOOP.backboard_center + [0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0], [0.1])
+    assert board[0]                                                     # well above the board's top edge
+
+
+piece = st.tuples(st.floats(0.0, 0.3), st.floats(0.0, 0.3))           # from, to: s before and after the point
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.floats(0, 2 * np.pi), st.booleans(), st.tuples(*[st.floats(-1.0, 1.0)] * 3), st.floats(-0.01, 0.01),
+       st.floats(0, 2 * np.pi), st.just(0.0) | st.floats(-np.pi / 2, np.pi / 2), st.floats(0.0, 12.0),
+       st.floats(0.0, 1.0), st.lists(piece, min_size=1, max_size=4))
+def test_the_closed_form_tests_never_clear_a_piece_that_comes_within_contact_distance(
+        facing, at_board, offset, gap, heading, elevation, speed, T, pieces):
+    # paths in any direction (often at the top of their arc) through a point within 1 cm of touching the rim or
+    # the board (its faces or edges): wherever a test says a piece is clear, the distance sampled densely along
+    # it stays above the contact distance
+    hoop = Hoop(DEFAULT_HOOP, facing=[np.cos(facing), np.sin(facing), 0.0])
+    if at_board:
+        across = np.array([-hoop.facing[1], hoop.facing[0], 0.0])
+        near = (hoop.backboard_center + offset[0] * (hoop.backboard_width / 2 + 0.3) * across
+                + offset[1] * (hoop.backboard_height / 2 + 0.3) * np.array([0.0, 0.0, 1.0])
+                + 0.2 * offset[2] * hoop.facing)
+        distance, normal = hoop.board_distance(near)
+        reach = BALL_RADIUS
+    else:
+        near = hoop.center + np.array(offset) * [0.5, 0.5, 0.2]
+        distance, normal = hoop.rim_distance(near)
+        reach = hoop.contact_distance
+    point = near + (reach + gap - distance) * normal                     # gap m from touching
+    p0, v0 = path_through(point, heading, elevation, speed, T)
+    ta = np.array([max(T - before, 0.0) for before, _ in pieces])
+    tb = np.array([T + after for _, after in pieces])
+    rim, board = pieces_clear(hoop, p0, v0, ta, tb)
+    for k in range(len(ta)):
+        t = np.linspace(ta[k], tb[k], 4001)[:, None]
+        x = p0 + v0 * t + 0.5 * GRAVITY * t**2
+        if rim[k]:
+            assert hoop.rim_distance(x)[0].min() > hoop.contact_distance
+        if board[k]:
+            assert hoop.board_distance(x)[0].min() > BALL_RADIUS
 
 
 def test_fly_outcomes_with_one_hoop_per_shot_and_the_report_rule():
