@@ -263,6 +263,12 @@ def null_space_speed(qdot, n, qdot_max):
 # -- peaks of the planned motion -----------------------------------------------------------------------------
 
 
+def _over_joints(x, pair=np.maximum):
+    """``pair`` (np.maximum or np.add) over the last axis, the four joints: the max or the sum of (..., 4), written as
+    pairwise operations (numpy's reduction over an axis of four is several times slower on the search's arrays)."""
+    return pair(pair(x[..., 0], x[..., 1]), pair(x[..., 2], x[..., 3]))
+
+
 def _rest_to_rest_peak(delta, T, order):
     """Peak speed of a rest-to-rest segment: 1.5 |delta| / T (cubic), 15/8 |delta| / T (quintic)."""
     return np.abs(delta) * ((1.5 if order == 3 else 1.875) / T)
@@ -631,7 +637,7 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
         v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], times)
         if rattles and len(rows) == H:
             evaluation = [v0, qdot, ratio, past]
-        within = (ratio.max(-1) <= 1.0) & np.all(past == 0, axis=-1)  # (R, B, C)
+        within = (_over_joints(ratio) <= 1.0) & (_over_joints(past) == 0)  # (R, B, C)
         within &= (np.linalg.norm(v0, axis=-1) <= SPEED_RANGE[1])[..., None]  # a flight simulates no faster
         allowed = np.take_along_axis(within.any(-1), at, axis=1)  # (R, B) in margin order
         fly_it = allowed & (margin[rows[:, None], cols] > _CLEAN)
@@ -741,10 +747,10 @@ def choose(arm, release, hoops, opts):
             # Hoops the first pass found no throw for: how near the limits do they come on its flight times?
             evaluated = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
             ratio_l, past_l = evaluated[2], evaluated[3]
-            posed = np.sum(past_l, axis=-1) <= NEAR_POSITION
+            posed = _over_joints(past_l, np.add) <= NEAR_POSITION
             if strategy.quickens:  # a quicker throw brings a pose back inside (``predict``): for a clean ball, try
                 posed |= (margin[lost] > _CLEAN)[..., None]
-            close = (ratio_l.max(-1) <= NEAR_LIMITS) & posed
+            close = (_over_joints(ratio_l) <= NEAR_LIMITS) & posed
             is_near = close.any(axis=(1, 2))
             near, far = lost[is_near], lost[~is_near]
             if len(near):
@@ -771,11 +777,11 @@ def choose(arm, release, hoops, opts):
         Qc = Q[c]
     else:
         v0_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres, T)
-        peak = ratio_all.max(-1)
-        within = (peak <= 1.0) & np.all(past_all == 0, axis=-1)
+        peak = _over_joints(ratio_all)
+        within = (peak <= 1.0) & (_over_joints(past_all) == 0)
         # Feasible candidates by the criterion; if none, the one nearest the limits (position first, then speed).
         miss = np.where(within, score(ratio_all), np.inf)
-        fallback = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
+        fallback = np.maximum(peak, 1.0) + 1e3 * _over_joints(past_all, np.add)
         flat_best = np.where(np.isfinite(miss.reshape(H, -1).min(1)), np.argmin(miss.reshape(H, -1), 1),
                              np.argmin(fallback.reshape(H, -1), 1))
         f, c = np.unravel_index(flat_best, peak.shape[1:])
@@ -806,8 +812,8 @@ def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margi
     if evaluated is None:
         evaluated = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
     v_all, qdot_all, ratio_all, past_all = evaluated
-    peak = ratio_all.max(-1)
-    posed = np.any(past_all > 0, axis=-1)
+    peak = _over_joints(ratio_all)
+    posed = _over_joints(past_all) > 0
     within = (peak <= 1.0) & ~posed  # (L, F, C)
     clean = margin > _CLEAN  # (L, F) flight times whose ideal ball clears the rim
     airborne = release[2] >= court.FLOOR_Z + court.BALL_RADIUS  # else no ball leaves: ``predict`` says why
@@ -828,7 +834,7 @@ def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margi
         quicken[left[some]] = np.max(np.where(helps[some], np.minimum(k, 1.0), 0.0), axis=(1, 2))
     entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (T.size, 3)),
                                               np.repeat(centres[left], T.shape[1], axis=0), T.ravel())).reshape(T.shape)
-    nearest = np.maximum(peak, 1.0) + 1e3 * np.sum(past_all, axis=-1)
+    nearest = np.maximum(peak, 1.0) + 1e3 * _over_joints(past_all, np.add)
     L, F, C = nearest.shape
     # the throw nearest the limits: among the clean flight times if there are any (clamped a little, it may still go
     # in), else among all; with no ball leaving, among all
