@@ -30,6 +30,7 @@ from ._kernels import (D_MAX, JOINT_NAMES, JOINT_UNITS, LOWER_ARM, REVOLUTE, UPP
                        joint_floats, tip)
 
 _FLOAT64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
 # J's 12 entries written straight into a new (3, 4) array's buffer: about 0.25 us quicker than np.fromiter, which
 # matters on the one-configuration path benchmarked against pinocchio (benchmarks/kinematics.py).
 _PACK_JACOBIAN = struct.Struct("@12d").pack_into
@@ -135,12 +136,12 @@ class Arm:
         >>> Arm().fk([np.pi / 2, 0.0, 1.0, 0.0]).round(12)
         array([0., 3., 0.])
         """
-        floats = q.tolist() if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,) else joint_floats(q)
+        floats = q.tolist() if type(q) is _NDARRAY and q.dtype is _FLOAT64 and q.size == 4 else joint_floats(q)
         if floats is not None:
             try:
                 p = tip(Floats, *floats)
-            except ValueError:  # math.cos of an infinity: the full check below names it
-                p = None
+            except (TypeError, ValueError):  # not (4,) but (1, 4), (4, 1) or (2, 2), or math.cos of an infinity:
+                p = None  # the full check below names it
             if p is not None and p[0] - p[0] == 0.0:  # finite: r cos(pan) involves every joint
                 return np.array(p)
         Q, single = as_batch(q, "q", 4, JOINT_VECTOR)
@@ -160,12 +161,12 @@ class Arm:
                [2., 0., 0., 0.],
                [0., 2., 0., 1.]])
         """
-        floats = q.tolist() if type(q) is np.ndarray and q.dtype is _FLOAT64 and q.shape == (4,) else joint_floats(q)
+        floats = q.tolist() if type(q) is _NDARRAY and q.dtype is _FLOAT64 and q.size == 4 else joint_floats(q)
         if floats is not None:
             try:
                 rows = jacobian_rows(Floats, *floats)
-            except ValueError:  # math.cos of an infinity: the full check below names it
-                rows = None
+            except (TypeError, ValueError):  # not (4,) but (1, 4), (4, 1) or (2, 2), or math.cos of an infinity:
+                rows = None  # the full check below names it
             if rows is not None and rows[0] - rows[0] == 0.0:  # finite: -r sin(pan) involves every joint
                 J = np.empty((3, 4))
                 _PACK_JACOBIAN(J, 0, *rows)
