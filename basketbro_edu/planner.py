@@ -414,7 +414,10 @@ def _limit_reason(ratio, past):
     k = int(np.argmax(ratio))
     parts = []
     if ratio[k] > 1.0:
-        parts.append(f"needs {ratio[k]:.2f} times the speed limit of joint {JOINT_NAMES[k]}")
+        digits = 2  # and more where two would print the limit itself, "1.00"
+        while f"{ratio[k]:.{digits}f}" == "1." + "0" * digits and digits < 6:
+            digits += 1
+        parts.append(f"needs {ratio[k]:.{digits}f} times the speed limit of joint {JOINT_NAMES[k]}")
     if np.any(past > 0):
         j = int(np.argmax(past))
         parts.append(f"the windup or follow-through would pass the position limit of joint {JOINT_NAMES[j]} "

@@ -504,3 +504,12 @@ def test_the_fine_search_keeps_exactly_the_fine_times_around_the_close_ones(seed
                    if close[row][np.argsort(coarse[row])][i]]
         wanted = {t for t in fine[row] if any(lo <= t <= hi for lo, hi in windows)} or set(fine[row])
         assert set(kept[row]) == wanted
+
+
+@pytest.mark.parametrize("ratio, text", [(1.004, "needs 1.004 times"), (1.05, "needs 1.05 times"),
+                                         (1.00002, "needs 1.00002 times")])
+def test_a_speed_reason_never_reads_as_the_limit_itself(ratio, text):
+    from basketbro_edu.planner import _limit_reason
+
+    assert _limit_reason(np.array([0.5, ratio, 0.2, 0.1]), np.zeros(4)).startswith(text + " the speed limit of joint "
+                                                                                   "theta_tilt")
