@@ -6,6 +6,7 @@ nbgrader's own ``ClearSolutions`` is run on the same source to show it writes th
 """
 
 import json
+import os
 import re
 
 import nbformat
@@ -136,9 +137,12 @@ def test_nbgrader_generates_and_autogrades_with_partial_credit(tmp_path):
     (tmp_path / "source" / "ex" / "ex.ipynb").write_text(json.dumps(source), encoding="utf-8")
     (tmp_path / "nbgrader_config.py").write_text(NBGRADER_CONFIG, encoding="utf-8")
 
+    # nbgrader runs its database migrations with the ``alembic`` command: the one beside this Python, activated or not
+    env = {**os.environ, "PATH": os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")])}
+
     def nbgrader(*args):
         done = subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=tmp_path, capture_output=True, text=True,
-                              timeout=300)
+                              timeout=300, env=env)
         assert done.returncode == 0, done.stderr[-2000:]
 
     nbgrader("generate_assignment", "ex")
