@@ -44,8 +44,8 @@ import numpy as np
 from ._checks import (DURATION_RANGE, GRAVITY_RANGE, RATE_RANGE, SPEED_RANGE, TIME_RANGE, as_batch, as_choice,
                       as_count, as_position, as_positions, as_scalar, as_vector, check_samples)
 from .court import BALL_RADIUS, DEFAULT_RATE, G
-from .hoop import (REPORT_MAKE_RADIUS, RULES, Hoop, _board_distance, _rim_distance, as_hoop, hoop_arrays, shot_hoops,
-                   through_ring)
+from .hoop import (REPORT_MAKE_RADIUS, RULES, Hoop, _board_distance, _rim_distance, across_board, as_hoop, hoop_arrays,
+                   shot_hoops, through_ring)
 from .results import Event, Flight
 
 #: The ball's states, in the order they occur (see the module docstring).
@@ -243,7 +243,9 @@ def _next_event(p, v, a, span, hoop, rule, from_below):
         return ("floor", 0.0, None), from_below
     # how far the ball can get within the span: events beyond that reach are skipped without solving
     travel = math.sqrt(float(np.dot(v, v))) * span + 0.5 * math.sqrt(float(np.dot(a, a))) * span * span
-    (_, up), (t_floor, down) = (x.tolist() for x in crossings(p[2], v[2], a[2], [level, zc]))  # floor, rim plane
+    # the floor's and the rim plane's crossings in one call: (up, down) times for each level
+    ups, downs = (x.tolist() for x in crossings(p[2], v[2], a[2], [level, zc]))
+    t_floor, up, down = downs[0], ups[1], downs[1]
     if p[2] - travel > level:
         t_floor = math.nan
     horizon = min(span, t_floor) if t_floor == t_floor else span
@@ -538,7 +540,7 @@ def _clear_of(P, V, az, t_end, H, which):
     ok[shot[~_sampled_clear(p[shot], v[shot], acc[shot], rim_breaks[shot, piece], rim_breaks[shot, piece + 1],
                             reach_rim[shot],
                             lambda x: _rim_distance(x, center[shot, None], ring[shot, None])[0])]] = False
-    shot, piece = np.nonzero(board_open & ok[:, None])      # a shot already near the rim needs no board check
+    shot, piece = np.nonzero(board_open & ok[:, None])      # a shot the rim check did not clear is exact anyway
     ok[shot[~_sampled_clear(p[shot], v[shot], acc[shot], board_breaks[shot, piece], board_breaks[shot, piece + 1],
                             np.full(len(shot), BALL_RADIUS),
                             lambda x: _board_distance(x, board[shot, None], n[shot, None], width[shot, None],
@@ -580,7 +582,7 @@ def _board_pieces_clear(p, v, az, ta, tb, board, normal, width, height):
     are at its ends and, for the height, at the apex. Only for a horizontal unit normal (the split needs it).
     """
     rel = p - board
-    u = normal[:, [1, 0, 2]] * (-1.0, 1.0, 0.0)
+    u = across_board(normal)
     x0, xv = np.sum(rel * u, axis=1)[:, None], np.sum(v * u, axis=1)[:, None]
     xa, xb = x0 + xv * ta, x0 + xv * tb
     side = (width / 2 + BALL_RADIUS + _CLEARANCE_MARGIN)[:, None]

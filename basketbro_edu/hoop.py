@@ -199,11 +199,16 @@ def board_distance(points, center, normal, width, height):
     return _board_distance(points, center, n, width, height)
 
 
+def across_board(normal):
+    """The direction across the plate, u = z x normal (..., 3): horizontal, in the plate, for a horizontal normal."""
+    return np.asarray(normal, dtype=np.float64)[..., [1, 0, 2]] * (-1.0, 1.0, 0.0)
+
+
 def _board_distance(points, center, normal, width, height):
     """``board_distance`` on checked arrays."""
     rel = np.subtract(points, center, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64)
-    u = normal[..., [1, 0, 2]] * (-1.0, 1.0, 0.0)   # z x normal: horizontal, in the plate
+    u = across_board(normal)
     across = (rel * u).sum(axis=-1)
     half_w, half_h = np.asarray(width) / 2, np.asarray(height) / 2
     du = across - np.minimum(np.maximum(across, -half_w), half_w)   # beyond the plate's side edges

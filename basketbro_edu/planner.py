@@ -69,6 +69,7 @@ not flown a second time.)
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -263,10 +264,14 @@ def null_space_speed(qdot, n, qdot_max):
 # -- peaks of the planned motion -----------------------------------------------------------------------------
 
 
-def _over_joints(x, pair=np.maximum):
-    """``pair`` (np.maximum or np.add) over the last axis, the four joints: the max or the sum of (..., 4), written as
-    pairwise operations (numpy's reduction over an axis of four is several times slower on the search's arrays)."""
-    return pair(pair(x[..., 0], x[..., 1]), pair(x[..., 2], x[..., 3]))
+# The largest and the sum over the last axis, the four joints, of (..., 4): written pairwise because numpy's
+# reduction over an axis of four is several times slower on the search's arrays.
+def _max_over_joints(x):
+    return np.maximum(np.maximum(x[..., 0], x[..., 1]), np.maximum(x[..., 2], x[..., 3]))
+
+
+def _sum_over_joints(x):
+    return (x[..., 0] + x[..., 1]) + (x[..., 2] + x[..., 3])
 
 
 def _rest_to_rest_peak(delta, T, order):
@@ -275,10 +280,26 @@ def _rest_to_rest_peak(delta, T, order):
 
 
 def poses(arm, opts, q_rel, qdot_rel):
-    """The cocked and follow-through poses ``q_rel -/+ qdot_rel T / 2`` (..., 4)."""
+    """The cocked and follow-through poses ``q_rel - qdot_rel T_w / 2`` and ``q_rel + qdot_rel T_f / 2`` (..., 4),
+    T_w and T_f the throw and follow-through times in whole samples at the rate."""
     _, _, nw, nf, _ = opts.steps
     dt = 1.0 / opts.rate
     return q_rel - qdot_rel * (nw * dt / 2), q_rel + qdot_rel * (nf * dt / 2)
+
+
+def time_factor(arm, opts, q_rel, qdot_rel):
+    """The largest factor k <= 1 on the throw and follow-through times that keeps both ``poses`` of q_rel,
+    qdot_rel (..., 4) inside the position limits (...,): joint by joint k |qdot| T_w / 2 must fit the room behind
+    the release and k |qdot| T_f / 2 the room ahead of it. 0 where a release sits on a limit, moving off it."""
+    _, _, nw, nf, _ = opts.steps
+    speed = np.abs(qdot_rel)
+    # the room, with motion_check's tolerance: a joint on its limit with a rounding-level speed is not moving off it
+    ahead = np.where(qdot_rel > 0, arm.q_max - q_rel, q_rel - arm.q_min) + _POSITION_TOL
+    behind = np.where(qdot_rel > 0, q_rel - arm.q_min, arm.q_max - q_rel) + _POSITION_TOL
+    moving = speed > 0
+    safe = np.where(moving, speed, 1.0)
+    k = np.minimum(2.0 * behind * opts.rate / (safe * nw), 2.0 * ahead * opts.rate / (safe * nf))
+    return np.minimum(np.min(np.where(moving, np.maximum(k, 0.0), np.inf), axis=-1), 1.0)
 
 
 def motion_check(arm, opts, q_pile, q_rel, qdot_rel):
@@ -290,12 +311,10 @@ def motion_check(arm, opts, q_pile, q_rel, qdot_rel):
     peak = np.maximum(np.abs(qdot_rel), _rest_to_rest_peak(q_pile - arm.home, n1 * dt, opts.order))
     for delta, count in ((q_cocked - q_pile, n_cock), (arm.home - q_follow, nh)):
         np.maximum(peak, _rest_to_rest_peak(delta, count * dt, opts.order), out=peak)
-    # how far each pose is past [q_min, q_max]: |q - middle| - half the range, where positive
-    middle, half = 0.5 * (arm.q_min + arm.q_max), 0.5 * (arm.q_max - arm.q_min) + _POSITION_TOL
-    past = np.abs(np.subtract(q_cocked, middle, out=q_cocked), out=q_cocked)
-    np.maximum(past, np.abs(np.subtract(q_follow, middle, out=q_follow), out=q_follow), out=past)
-    np.subtract(past, half, out=past)
-    return np.divide(peak, arm.qdot_max, out=peak), np.maximum(past, 0.0, out=past)
+    # how far a pose is past [q_min, q_max] is |q - middle| - half the range, where positive
+    middle, half = 0.5 * (arm.q_min + arm.q_max), 0.5 * (arm.q_max - arm.q_min)
+    past = np.maximum(np.abs(q_cocked - middle), np.abs(q_follow - middle)) - (half + _POSITION_TOL)
+    return peak / arm.qdot_max, np.maximum(past, 0.0)
 
 
 def _null_space_interval(arm, opts, q_rel, qdot, n):
@@ -389,8 +408,8 @@ class Choice:
     ideal_made: np.ndarray = None  # (H,) True where the search flew this very release and it went in cleanly
     #: (H,) where no throw was found but some candidate within the speed limits passed a position limit only at its
     #: cocked or follow-through pose, at a flight time whose ideal ball clears the rim: the largest factor (< 1) on
-    #: the throw and follow-through times that brings such a pose back inside (``_explain``); 0 elsewhere.
-    quicken: np.ndarray = None
+    #: the throw and follow-through times that brings such a pose back inside (``time_factor``); 0 elsewhere.
+    time_factor: np.ndarray = None
     #: (H, 2) the throw and follow-through times (s) the motion uses, whole samples at the rate.
     throw_times: np.ndarray = None
 
@@ -409,8 +428,9 @@ def _unreachable_reason(arm, what, p):
     return f"{what} {_fmt(p)} cannot be reached within the joint limits of the {mode}: move it"
 
 
-def _limit_reason(ratio, past):
-    """A sentence for the motion that comes closest to the limits."""
+def _limit_reason(ratio, past, quick_fix=False):
+    """A sentence for the motion that comes closest to the limits; with ``quick_fix`` (a quicker throw would bring
+    its poses inside) a position excess beside a speed excess is left out: the speed is what binds."""
     k = int(np.argmax(ratio))
     parts = []
     if ratio[k] > 1.0:
@@ -418,7 +438,7 @@ def _limit_reason(ratio, past):
         while f"{ratio[k]:.{digits}f}" == "1." + "0" * digits and digits < 6:
             digits += 1
         parts.append(f"needs {ratio[k]:.{digits}f} times the speed limit of joint {JOINT_NAMES[k]}")
-    if np.any(past > 0):
+    if np.any(past > 0) and not (quick_fix and parts):
         j = int(np.argmax(past))
         parts.append(f"the windup or follow-through would pass the position limit of joint {JOINT_NAMES[j]} "
                      f"(by {past[j]:.2g})")
@@ -607,13 +627,33 @@ NEAR_POSITION = 0.2
 _CLEAN = -0.5
 
 
+def airborne(position, hoops):
+    """(H,) True where a ball released at ``position`` (3,) or (H, 3) starts with its bottom on or above each hoop's
+    floor: only then does it fly (``predict`` says why not)."""
+    return np.asarray(position)[..., 2] >= np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS
+
+
+class _Found(NamedTuple):
+    """What ``_search`` found per hoop: ``found`` (H,), the flight time's column ``f`` and the candidate ``c`` (H,),
+    the release ``v0`` (H, 3), ``qdot`` (H, 4) and peak ``ratio`` (H, 4) of the found ones, every flight time's
+    ``margin`` (H, F), and ``evaluation`` (``_evaluate``'s result for every hoop and flight time in the order of T,
+    with ``rattles``; else None)."""
+
+    found: np.ndarray
+    f: np.ndarray
+    c: np.ndarray
+    v0: np.ndarray
+    qdot: np.ndarray
+    ratio: np.ndarray
+    margin: np.ndarray
+    evaluation: list
+
+
 def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=False):
     """The "make_margin" search over flight times T (H, F), in order of margin: the first flight time (per hoop)
     with a candidate within the limits whose ideal ball goes in (``flight.fly_outcomes``). Flight times whose
     ideal ball does not clear the rim's rod (``make_margin``'s test) are flown only with ``rattles``, the
-    ``RATTLES`` steepest within the limits. Returns (found (H,), f (H,), c (H,), v0 (H, 3), qdot (H, 4), ratio
-    (H, 4), margin (H, F)) for the found ones, and with ``rattles`` the evaluation of every hoop and flight time
-    (``_evaluate``'s result in the order of T; None if some hoop was not evaluated)."""
+    ``RATTLES`` steepest within the limits. Returns ``_Found``."""
     ring = np.array([h.ring_radius for h in hoops])
     contact = np.array([h.contact_distance for h in hoops])
     v_all = (centres - release)[:, None, :] / T[..., None]
@@ -625,11 +665,10 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
     v_best, qdot_best, ratio_best = np.zeros((H, 3)), np.zeros((H, 4)), np.zeros((H, 4))
     F = T.shape[1]
     evaluation = None
-    # a ball whose bottom would start below the floor cannot fly (``predict`` says so)
-    airborne = release[2] >= np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS
+    flies = airborne(release, hoops)
     # a few flight times at a time, best first: most hoops end in the first round
     for start, stop in ((0, F),) if rattles else ((k, k + ROUND) for k in range(0, F, ROUND)):
-        rows = np.flatnonzero(~found & airborne
+        rows = np.flatnonzero(~found & flies
                               & (margin[np.arange(H), order[:, start]] > (-np.inf if rattles else _CLEAN)))
         if not len(rows):
             break
@@ -640,7 +679,7 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
         v0, qdot, ratio, past = _evaluate(arm, opts, q_pile, R, release, centres[rows], times)
         if rattles and len(rows) == H:
             evaluation = [v0, qdot, ratio, past]
-        within = (_over_joints(ratio) <= 1.0) & (_over_joints(past) == 0)  # (R, B, C)
+        within = (_max_over_joints(ratio) <= 1.0) & (_max_over_joints(past) == 0)  # (R, B, C)
         within &= (np.linalg.norm(v0, axis=-1) <= SPEED_RANGE[1])[..., None]  # a flight simulates no faster
         allowed = np.take_along_axis(within.any(-1), at, axis=1)  # (R, B) in margin order
         fly_it = allowed & (margin[rows[:, None], cols] > _CLEAN)
@@ -660,7 +699,7 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
                 found[h], f_best[h], c_best[h] = True, cols[k, jj], c
                 v_best[h], qdot_best[h], ratio_best[h] = v0[k, ee], qdot[k, ee, c], ratio[k, ee, c]
                 fly_it[k] = False
-    return found, f_best, c_best, v_best, qdot_best, ratio_best, margin, evaluation
+    return _Found(found, f_best, c_best, v_best, qdot_best, ratio_best, margin, evaluation)
 
 
 def _around(fine, coarse, close):
@@ -701,10 +740,11 @@ def choose(arm, release, hoops, opts):
     H = len(hoops)
     status = np.full(H, "ok", dtype=object)
     reason = np.full(H, "", dtype=object)
+    throw_times = np.tile(np.array(opts.steps[2:4]) / opts.rate, (H, 1))  # whole samples
     blank = dict(flight_time=np.full(H, np.nan), v0=np.zeros((H, 3)), q_rel=np.tile(arm.home, (H, 1)),
                  qdot_rel=np.zeros((H, 4)), peak_speed_ratio=np.zeros((H, 4)), entry_angle=np.full(H, np.nan),
                  speed_range=np.full((H, 2), np.nan), angle_range=np.full((H, 2), np.nan), ideal_made=np.zeros(H, bool),
-                 quicken=np.zeros(H), throw_times=np.tile(np.array(opts.steps[2:4]) / opts.rate, (H, 1)))
+                 time_factor=np.zeros(H), throw_times=throw_times)
 
     def nothing(why, q_pile=None):
         status[:] = "unreachable"
@@ -740,7 +780,8 @@ def choose(arm, release, hoops, opts):
 
     T, clean = strategy.flight_times(release, centres, entry_bound, opts)  # (H, F)
     rows = np.arange(H)
-    quicken = np.zeros(H)
+    factor = np.zeros(H)
+    flies = airborne(release, hoops)
     if strategy.criterion == "make_margin":
         found, f, c, v0, qdot, ratio, margin, _ = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
         ideal_made = _clean_choice(found, f, margin)
@@ -750,10 +791,10 @@ def choose(arm, release, hoops, opts):
             # Hoops the first pass found no throw for: how near the limits do they come on its flight times?
             evaluated = _evaluate(arm, opts, q_pile, R, release, centres[lost], T[lost])
             ratio_l, past_l = evaluated[2], evaluated[3]
-            posed = _over_joints(past_l, np.add) <= NEAR_POSITION
+            posed = _sum_over_joints(past_l) <= NEAR_POSITION
             if strategy.quickens:  # a quicker throw brings a pose back inside (``predict``): for a clean ball, try
                 posed |= (margin[lost] > _CLEAN)[..., None]
-            close = (_over_joints(ratio_l) <= NEAR_LIMITS) & posed
+            close = (_max_over_joints(ratio_l) <= NEAR_LIMITS) & posed
             is_near = close.any(axis=(1, 2))
             near, far = lost[is_near], lost[~is_near]
             if len(near):
@@ -762,29 +803,29 @@ def choose(arm, release, hoops, opts):
                 again = _search(arm, opts, q_pile, R, release, [hoops[i] for i in near], centres[near], fine,
                                 len(near), score, rattles=True)
                 for k, h in enumerate(near):
-                    if again[0][k]:
-                        found[h], t[h], c[h] = True, fine[k, again[1][k]], again[2][k]
-                        v0[h], qdot[h], ratio[h] = again[3][k], again[4][k], again[5][k]
-                unfound = ~again[0]
+                    if again.found[k]:
+                        found[h], t[h], c[h] = True, fine[k, again.f[k]], again.c[k]
+                        v0[h], qdot[h], ratio[h] = again.v0[k], again.qdot[k], again.ratio[k]
+                unfound = ~again.found
                 if unfound.any():  # explained over both passes' flight times
-                    both = None if again[7] is None else [
+                    both = None if again.evaluation is None else [
                         np.concatenate([first[is_near][unfound], second[unfound]], axis=1)
-                        for first, second in zip(evaluated, again[7])]
-                    _explain(arm, opts, q_pile, R, release, centres, entry_bound, near[unfound],
+                        for first, second in zip(evaluated, again.evaluation)]
+                    _explain(arm, opts, q_pile, R, release, centres, entry_bound, flies, near[unfound],
                              np.concatenate([T[near[unfound]], fine[unfound]], axis=1),
-                             np.concatenate([margin[near[unfound]], again[6][unfound]], axis=1), status, reason, t, c,
-                             v0, qdot, ratio, quicken, both)
+                             np.concatenate([margin[near[unfound]], again.margin[unfound]], axis=1), status, reason, t,
+                             c, v0, qdot, ratio, factor, both)
             if len(far):
-                _explain(arm, opts, q_pile, R, release, centres, entry_bound, far, T[far], margin[far], status,
-                         reason, t, c, v0, qdot, ratio, quicken, [part[~is_near] for part in evaluated])
+                _explain(arm, opts, q_pile, R, release, centres, entry_bound, flies, far, T[far], margin[far], status,
+                         reason, t, c, v0, qdot, ratio, factor, [part[~is_near] for part in evaluated])
         Qc = Q[c]
     else:
         v0_all, qdot_all, ratio_all, past_all = _evaluate(arm, opts, q_pile, R, release, centres, T)
-        peak = _over_joints(ratio_all)
-        within = (peak <= 1.0) & (_over_joints(past_all) == 0)
+        peak = _max_over_joints(ratio_all)
+        within = (peak <= 1.0) & (_max_over_joints(past_all) == 0)
         # Feasible candidates by the criterion; if none, the one nearest the limits (position first, then speed).
         miss = np.where(within, score(ratio_all), np.inf)
-        fallback = np.maximum(peak, 1.0) + 1e3 * _over_joints(past_all, np.add)
+        fallback = np.maximum(peak, 1.0) + 1e3 * _sum_over_joints(past_all)
         flat_best = np.where(np.isfinite(miss.reshape(H, -1).min(1)), np.argmin(miss.reshape(H, -1), 1),
                              np.argmin(fallback.reshape(H, -1), 1))
         f, c = np.unravel_index(flat_best, peak.shape[1:])
@@ -802,57 +843,54 @@ def choose(arm, release, hoops, opts):
     contact = np.array([h.contact_distance for h in hoops])
     _, speed_range, angle_range = make_margin(release, centres, v0, ring, contact)
     return Choice(status, reason, t, v0, q_pile, Qc, qdot, ratio, entry, speed_range, angle_range,
-                  ideal_made if strategy.criterion == "make_margin" else np.zeros(H, bool), quicken,
-                  np.tile(np.array(opts.steps[2:4]) / opts.rate, (H, 1)))
+                  ideal_made if strategy.criterion == "make_margin" else np.zeros(H, bool), factor, throw_times)
 
 
-def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margin, status, reason, t, c, v0, qdot,
-             ratio, quicken, evaluated=None):
+def _explain(arm, opts, q_pile, R, release, centres, entry_bound, flies, left, T, margin, status, reason, t, c, v0,
+             qdot, ratio, factor, evaluated=None):
     """For hoops ``left`` with no throw that both stays within the limits and goes in (searched over flight times
-    T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place; mark in
-    ``quicken`` (``Choice.quicken``) for those with a candidate within the speed limits that passes a position limit.
-    ``evaluated``: ``_evaluate``'s result for these hoops and flight times, when the caller has it."""
+    T (L, F) with their margins): choose the throw to execute anyway and say what binds, in place. For those with
+    a candidate within the speed limits that passes a position limit, ``factor`` gets ``Choice.time_factor``.
+    ``flies`` (H,) is ``airborne``; ``evaluated`` ``_evaluate``'s result for these hoops and flight times, when the
+    caller has it."""
     if evaluated is None:
         evaluated = _evaluate(arm, opts, q_pile, R, release, centres[left], T)
     v_all, qdot_all, ratio_all, past_all = evaluated
-    peak = _over_joints(ratio_all)
-    posed = _over_joints(past_all) > 0
+    peak = _max_over_joints(ratio_all)
+    posed = _max_over_joints(past_all) > 0
     within = (peak <= 1.0) & ~posed  # (L, F, C)
     clean = margin > _CLEAN  # (L, F) flight times whose ideal ball clears the rim
-    airborne = release[2] >= court.FLOOR_Z + court.BALL_RADIUS  # else no ball leaves: ``predict`` says why
-    helps = (peak <= 1.0) & posed & clean[..., None]
-    some = np.flatnonzero(helps.any(axis=(1, 2))) if airborne else []
+    leaves = flies[left]  # else no ball leaves, however quick the throw: ``predict`` says why
+    helps = (peak <= 1.0) & posed & clean[..., None] & leaves[:, None, None]
+    some = np.flatnonzero(helps.any(axis=(1, 2)))
     if len(some):
-        # The poses lie qdot T_w / 2 behind and qdot T_f / 2 ahead of the release: scaling both times by k keeps
-        # them inside while k |qdot| T_w / 2 <= room behind and k |qdot| T_f / 2 <= room ahead, joint by joint.
-        _, _, nw, nf, _ = opts.steps
-        q = qdot_all[some]
-        speed = np.abs(q)
-        ahead = np.where(q > 0, arm.q_max - R.Q, R.Q - arm.q_min)
-        behind = np.where(q > 0, R.Q - arm.q_min, arm.q_max - R.Q)
-        moving = speed > 0
-        safe = np.where(moving, speed, 1.0)
-        k = np.minimum(2.0 * behind * opts.rate / (safe * nw), 2.0 * ahead * opts.rate / (safe * nf))
-        k = np.min(np.where(moving, np.maximum(k, 0.0), np.inf), axis=-1)  # (S, F, C)
-        quicken[left[some]] = np.max(np.where(helps[some], np.minimum(k, 1.0), 0.0), axis=(1, 2))
+        factor[left[some]] = np.max(np.where(helps[some], time_factor(arm, opts, R.Q, qdot_all[some]), 0.0),
+                                    axis=(1, 2))
+    # a quicker throw would bring a pose inside if its time factor allows one sample each (``predict`` quickens)
+    one_sample = 1.0 / min(opts.steps[2], opts.steps[3]) if opts.plan.quickens else np.inf
     entry = np.asarray(ballistics.entry_angle(np.broadcast_to(release, (T.size, 3)),
                                               np.repeat(centres[left], T.shape[1], axis=0), T.ravel())).reshape(T.shape)
-    nearest = np.maximum(peak, 1.0) + 1e3 * _over_joints(past_all, np.add)
+    nearest = np.maximum(peak, 1.0) + 1e3 * _sum_over_joints(past_all)
     L, F, C = nearest.shape
     # the throw nearest the limits: among the clean flight times if there are any (clamped a little, it may still go
     # in), else among all; with no ball leaving, among all
-    pool = np.where(clean.any(-1, keepdims=True) & airborne, clean, True)
+    pool = np.where(clean.any(-1, keepdims=True) & leaves[:, None], clean, True)
     f_near, c_near = np.unravel_index(np.argmin(np.where(pool[..., None], nearest, np.inf).reshape(L, -1), axis=1),
                                       (F, C))
     allowed = within.any(-1)  # (L, F)
     # the limits allow throws, none goes in: the steepest-entering one (the widest margin)
     f_open = np.argmax(np.where(allowed, margin, -np.inf), axis=1)
     c_open = np.argmin(np.where(within[np.arange(L), f_open], peak[np.arange(L), f_open], np.inf), axis=1)
+
+    def binds(k, f, ci):  # what binds on throw (f, ci) of hoop k
+        quick_fix = time_factor(arm, opts, R.Q[ci], qdot_all[k, f, ci]) >= one_sample
+        return _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci], quick_fix)
+
     for k, h in enumerate(left):
         f, ci = f_near[k], c_near[k]
-        if not airborne:
+        if not leaves[k]:
             if not within[k, f, ci]:
-                status[h], reason[h] = "limits", _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+                status[h], reason[h] = "limits", binds(k, f, ci)
         elif allowed[k].any():
             status[h] = "rim"
             if np.all(entry[k][allowed[k]] < entry_bound[h]):
@@ -864,13 +902,13 @@ def _explain(arm, opts, q_pile, R, release, centres, entry_bound, left, T, margi
                              "or the backboard, or comes up through the ring)")
             if clean[k].any():
                 status[h] = "limits"
-                reason[h] += "; a clean throw " + _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+                reason[h] += "; a clean throw " + binds(k, f, ci)
             else:
                 f, ci = f_open[k], c_open[k]
                 reason[h] += ": move the hoop or the release point"
         else:
             status[h] = "limits"
-            reason[h] = _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci])
+            reason[h] = binds(k, f, ci)
             if not clean[k].any():
                 reason[h] = (f"the rim is in the way at every flight time from {T[k].min():.2f} to "
                              f"{T[k].max():.2f} s; and every throw " + reason[h])
@@ -953,40 +991,40 @@ def predict(arm, release, hoops, opts, *, record=False):
 
     For a strategy that ``quickens`` (``Strategy.quickens``), a shot that is not feasible because its windup or
     follow-through pose would pass a position limit is planned again with the throw and follow-through times
-    halved, again and again while they span a sample at the rate (at 100 Hz from 0.25 s: 0.125, 0.0625, 0.03125,
-    0.015625 and 0.0078125 s, that is 12, 6, 3, 2 and 1 samples), each time only once the halving is quick enough
-    to bring a pose inside (``Choice.quicken``); the first feasible plan is kept, and ``Choice.throw_times`` says
-    which times each shot uses. (Shots re-planned so keep ``tracked.segment_ends`` of
-    the first try when H > 1: only the single shot's record reads them, and it is replaced whole.)
+    halved, again and again while they span a sample at the rate (at 100 Hz from 0.25 s: 12, 6, 3, 2 and 1
+    samples, 0.12 to 0.01 s), each time only once the halving is quick enough to bring a pose inside
+    (``Choice.time_factor``). The first feasible plan is kept; ``Choice.throw_times`` says which times each shot
+    uses. A shot planned again keeps the first try's ``tracked.t`` and ``segment_ends``, shared by the batch:
+    only a single shot's record reads them, and a single shot's prediction is replaced whole.
     """
     prediction = _execute(arm, release, hoops, opts, record)
     if not opts.plan.quickens:
         return prediction
     # The windup and follow-through poses lie |qdot_rel| T / 2 either side of the release, so a quicker flick keeps
-    # a release near a limit inside it (the model has no acceleration limit).
-    quicken = np.where(prediction.feasible, 0.0, prediction.choice.quicken)  # factors on the options' times
-    tried = np.flatnonzero(quicken > 0)
-    quick, factor = opts, 1.0
-    while np.any(quicken > 0):
+    # a release near a limit inside them (the model has no acceleration limit).
+    wanted = np.where(prediction.feasible, 0.0, prediction.choice.time_factor)  # factors on the options' times
+    tried = np.flatnonzero(wanted > 0)
+    factor = 1.0
+    while np.any(wanted > 0):
         factor /= 2
         try:
             quick = opts.with_throw_times(opts.throw_time * factor, opts.follow_through * factor)
         except ValueError:  # less than one sample at this rate
             break
-        retry = np.flatnonzero(quicken >= factor)
+        retry = np.flatnonzero(wanted >= factor)
         if not len(retry):
             continue
         again = _execute(arm, release, [hoops[i] for i in retry], quick, record)
         if len(hoops) == 1 and again.feasible[0]:
             return again
         prediction = _take_rows(prediction, retry, again, again.feasible)
-        quicken[retry] = np.where(again.feasible, 0.0, again.choice.quicken * factor)
+        wanted[retry] = np.where(again.feasible, 0.0, again.choice.time_factor * factor)
     left = tried[~prediction.feasible[tried]]
     if len(left):
         reason = prediction.reason.copy()
         for h in left:
-            reason[h] += (f"; a quicker throw and follow-through (down to {quick.throw_time:.3g} s and "
-                          f"{quick.follow_through:.3g} s) do not help")
+            reason[h] += (f"; quicker throws and follow-throughs, down to one sample ({1.0 / opts.rate:.3g} s), "
+                          f"do not help")
         prediction = replace(prediction, reason=reason)
     return prediction
 
@@ -1019,7 +1057,7 @@ def _execute(arm, release, hoops, opts, record):
     position = arm.fk(q_rel)
     velocity = np.einsum("nij,nj->ni", arm.jacobian(q_rel), qdot_rel)
     # A tip dragged below the floor by a clamped joint cannot release a ball: it stays on the floor (missed).
-    flies = picked_up & (position[:, 2] >= court.FLOOR_Z + court.BALL_RADIUS) & (choice.status != "unreachable")
+    flies = picked_up & airborne(position, hoops) & (choice.status != "unreachable")
     too_fast = flies & (np.linalg.norm(velocity, axis=-1) > SPEED_RANGE[1])  # beyond what a flight simulates
     thrown = flies & ~too_fast
     made = np.zeros(len(hoops), dtype=bool)
@@ -1080,6 +1118,7 @@ def shot_plan(arm, release, hoop, opts, prediction, i=0):
         launch_angle_error_range=_pair(choice.angle_range[i], 180.0 / np.pi),
         rim_clearance=rim_clearance(release, choice.v0[i], hoop, t) if thrown else None,
         throw_time=float(choice.throw_times[i, 0]), follow_through=float(choice.throw_times[i, 1]),
+        quickened=bool(np.any(choice.throw_times[i] < np.array(opts.steps[2:4]) / opts.rate)),
     )
 
 
@@ -1101,18 +1140,20 @@ def margin_sentence(plan):
 
 
 def throw_sentence(plan):
-    """The throw and follow-through times of a ``ShotPlan`` in words, or "" when they are the defaults (0.25 s
-    each): the "planned" strategy quickens them for a release near a position limit.
+    """The quickened throw of a ``ShotPlan`` in words, or "" when it uses the options' times (``ShotPlan.quickened``):
+    the "planned" strategy quickens the throw and follow-through for a release near a position limit.
 
     >>> from basketbro_edu import Arm
     >>> plan = plan_shot(Arm(lock_prismatic=True, qdot_max=[1000.0] * 4), [-0.29, -0.19, -0.43], [5.7, -0.02, -0.38])
-    >>> throw_sentence(plan)
-    'throw 0.12 s and follow-through 0.12 s, not 0.25 s: the windup and follow-through keep inside the position limits'
+    >>> throw_sentence(plan).split(" so that ")[0]
+    'throw and follow-through quickened to 0.12 s and 0.12 s'
+    >>> throw_sentence(plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, throw_time=0.5))
+    ''
     """
-    if plan.throw_time is None or (plan.throw_time, plan.follow_through) == (THROW_TIME, FOLLOW_THROUGH):
+    if not plan.quickened:
         return ""
-    return (f"throw {plan.throw_time:.3g} s and follow-through {plan.follow_through:.3g} s, not {THROW_TIME:g} s: "
-            f"the windup and follow-through keep inside the position limits")
+    return (f"throw and follow-through quickened to {plan.throw_time:.3g} s and {plan.follow_through:.3g} s so that "
+            f"the windup and follow-through stay inside the position limits")
 
 
 def one_hoop(release, hoop):

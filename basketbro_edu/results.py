@@ -95,8 +95,9 @@ class ShotPlan:
     speed over which the ideal ball still goes in (for example (0.987, 1.012)); ``launch_angle_error_range``
     (lo, hi) in degrees, the launch-angle errors over which it still goes in; ``rim_clearance`` (m), the least
     distance between the ideal ball's surface and the rim's rod along its path (negative: it would touch).
-    ``throw_time`` and ``follow_through`` (s) are the times the motion uses: the options', or quicker ones the
-    "planned" strategy chose to keep the windup and follow-through inside the position limits.
+    ``throw_time`` and ``follow_through`` (s) are the times the motion uses, in whole samples at the rate: the
+    options', or, with ``quickened`` True, quicker ones the "planned" strategy chose to keep the windup and
+    follow-through inside the position limits.
     """
 
     feasible: bool
@@ -119,6 +120,7 @@ class ShotPlan:
     rim_clearance: float = None
     throw_time: float = None
     follow_through: float = None
+    quickened: bool = False
 
 
 @dataclass(frozen=True)

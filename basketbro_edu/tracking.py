@@ -124,8 +124,10 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
         or any function with its signature.
     stop_after:
         None, or with ``record=False`` a segment index s: a shot already clamped by the end of segment s is not
-        followed further (its later segment ends are nan and unclamped). A make map stops at the release: nothing
-        after it changes a clamped shot's outcome.
+        followed further (its later segment ends are nan and unclamped). The planner's predictions without a
+        record stop at the release: nothing after it changes a clamped shot's outcome. Only cubic segments stop
+        early (a quintic re-spline needs the acceleration the loop carries); with quintic ones, and for s at or
+        past the last segment, every shot is followed to the end.
 
     >>> from basketbro_edu.arm import Arm
     >>> arm = Arm()
@@ -188,9 +190,9 @@ def track(arm, q_start, segments, *, rate=100.0, tracking="clamped", order=3, re
             Qdot[rows, :k + 1] = np.clip(Qdoti, -np.asarray(arm.qdot_max), arm.qdot_max)
         if f == S:
             continue
-        # Segment f starts on the previous target with zero acceleration where the stepped loop would carry the
-        # last re-spline's: the cubic re-spline ignores the start acceleration (boundary_matrix), so the loop goes
-        # on as if it had stepped through the segments before, to rounding.
+        # Segment f starts on the previous target with zero acceleration, where the stepped loop would carry the last
+        # re-spline's: a cubic re-spline uses only the start's position and velocity (boundary_matrix), so the samples
+        # are the same, to rounding.
         start = state[rows] if f == 0 else targets[f - 1][rows]
         legs = [(f, S)]
         if stop_after is not None and f <= stop_after < S - 1 and order == 3:

@@ -88,3 +88,11 @@ def test_exercises_writes_the_student_versions_and_the_key(tmp_path, capsys):
 def test_exercises_without_a_folder_is_a_usage_error(argv, capsys):
     assert main(argv) == 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_shoot_says_when_the_throw_was_quickened(tmp_path, capsys):
+    assert main(["shoot", "--release", "-0.3", "0.1", "-0.1", "--hoop", "8.4", "0", "2.8", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "throw and follow-through quickened to" in out and "Outcome: MADE" in out
+    assert main(["shoot", "--out", str(tmp_path)]) == 0
+    assert "quickened" not in capsys.readouterr().out  # the default shot keeps 0.25 s

@@ -513,3 +513,63 @@ def test_a_speed_reason_never_reads_as_the_limit_itself(ratio, text):
 
     assert _limit_reason(np.array([0.5, ratio, 0.2, 0.1]), np.zeros(4)).startswith(text + " the speed limit of joint "
                                                                                    "theta_tilt")
+
+
+# -- the quicker flick ---------------------------------------------------------------------------------------------
+
+#: Scenes with the default limits whose planned throw is quickened: releases behind or beside the shoulder.
+QUICKENED = [(False, [-0.3, 0.1, -0.1], [8.4, 0.0, 2.8]), (True, [0.7, -0.1, 1.0], [6.5, -4.3, 1.8])]
+
+
+@pytest.mark.parametrize("lock, release, hoop", QUICKENED)
+def test_a_quickened_plan_says_so_and_make_map_agrees_with_simulate_shot(lock, release, hoop):
+    from basketbro_edu.planner import throw_sentence
+
+    arm = Arm(lock_prismatic=lock)
+    result = simulate_shot(arm, release, hoop)
+    plan = result.plan
+    assert plan.feasible and plan.quickened and result.made and not result.saturated.any()
+    assert plan.throw_time < 0.25 and plan.follow_through < 0.25
+    assert throw_sentence(plan).startswith(f"throw and follow-through quickened to {plan.throw_time:.3g} s")
+    # the same hoops in one map, beside hoops that need no quickening: hoop by hoop as simulate_shot
+    hoops = [hoop, court.DEFAULT_HOOP, np.array(hoop) + [0.5, 0.0, 0.0]]
+    batch = make_map(arm, release, hoops)
+    for i, target in enumerate(hoops):
+        single = simulate_shot(arm, release, target)
+        assert (batch.outcome[i], batch.feasible[i], batch.reason[i]) == (single.outcome, single.plan.feasible,
+                                                                           single.plan.reason)
+
+
+@pytest.mark.parametrize("options", [dict(throw_time=0.5), dict(rate=30.0), dict(strategy="fixed", rate=30.0),
+                                     dict(follow_through=0.1)])
+def test_a_throw_at_the_options_times_is_not_called_quickened(options):
+    from basketbro_edu.planner import throw_sentence
+
+    plan = plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP, **options)
+    assert not plan.quickened and throw_sentence(plan) == ""
+
+
+def test_the_report_strategies_never_quicken():
+    lock, release, hoop = QUICKENED[0]
+    for strategy in ("fixed", "min_speed", "clean_entry"):
+        plan = plan_shot(Arm(lock_prismatic=lock), release, hoop, strategy=strategy)
+        assert not plan.quickened and plan.throw_time == 0.25
+
+
+def test_with_throw_times_keeps_the_other_options_and_refuses_less_than_a_sample():
+    fixed = ShotOptions(strategy="fixed", flight_time=0.8, rate=50.0)
+    quick = fixed.with_throw_times(0.1, 0.04)
+    assert (quick.strategy, quick.flight_time, quick.rate, quick.steps[2:4]) == ("fixed", 0.8, 50.0, (5, 2))
+    assert ShotOptions().with_throw_times(0.1, 0.1).flight_time == ShotOptions().flight_time
+    with pytest.raises(ValueError, match="at least one sample"):
+        fixed.with_throw_times(0.001, 0.04)
+
+
+def test_a_release_a_quicker_flick_cannot_save_says_so():
+    # the release sits 0.0025 rad inside the elbow's limit, moving away from it: even a one-sample windup would
+    # start beyond it
+    arm = Arm(lock_prismatic=True, qdot_max=[1000.0] * 4, q_min=[-2.5, -1.2, 0.0, -2.2], q_max=[2.5, 2.6, 0.0, 2.2],
+              home=[0.0, -1.0, 0.0, 1.0])
+    plan = plan_shot(arm, [0.73, -0.21, 0.5], [2.05, -1.19, 0.82])
+    assert not plan.feasible and not plan.quickened
+    assert plan.reason.endswith("; quicker throws and follow-throughs, down to one sample (0.01 s), do not help")

@@ -187,3 +187,14 @@ def test_shots_clamping_first_in_different_segments_equal_the_stepped_loop(recor
     clamped = run.saturated_in_segment.any(axis=2)
     assert not clamped[4].any()
     np.testing.assert_array_equal(clamped[:4].argmax(axis=1), wild[:4])  # each clamps first in its fast segment
+
+
+@pytest.mark.parametrize("kwargs", [dict(order=5, stop_after=0), dict(stop_after=3), dict(stop_after=10)])
+def test_stop_after_changes_nothing_for_quintic_segments_or_past_the_last_one(kwargs):
+    arm = Arm()
+    segments = _random_segments(arm, np.random.default_rng(12), 20)
+    order = kwargs.get("order", 3)
+    full = track(arm, arm.home, segments, record=False, order=order)
+    light = track(arm, arm.home, segments, record=False, **kwargs)
+    np.testing.assert_array_equal(full.q_end, light.q_end)
+    np.testing.assert_array_equal(full.saturated_in_segment, light.saturated_in_segment)

@@ -292,3 +292,11 @@ def test_the_teach_pendant_moves_the_arm_in_the_view_it_already_shows(monkeypatc
     paths = [umsgpack.unpackb(b)["path"] for _, buffers in sent for b in buffers]
     assert any(path.endswith("arm/pan/tilt") for path in paths)
     pendant.close()
+
+
+def test_a_quickened_throw_is_said_in_the_diagnosis(lab):
+    _set(lab.release_sliders, [-0.3, 0.1, -0.1])  # behind the shoulder: the planner quickens the flick
+    _set(lab.hoop_sliders, [8.4, 0.0, 2.8])
+    lab.shoot_button.click()
+    assert lab.result.plan.quickened
+    assert "quickened to" in lab.diagnosis.value and "Traceback" not in lab.diagnosis.value
