@@ -69,6 +69,7 @@ not flown a second time.)
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -371,12 +372,45 @@ def _newton_release(arm, release, secondary):
 def release_candidates(arm, release, opts):
     """The release configurations (C, 4) the strategy tries (``Strategy.release``); with ``secondary="home"``
     the locked arm keeps only the branch nearest home."""
-    if opts.plan.release == "every_branch":
+    return _release_configurations(arm, release, opts.plan.release, opts.secondary)
+
+
+def _release_configurations(arm, release, kind, secondary):
+    if kind == "every_branch":
         return _every_branch(arm, release)
-    if arm.lock_prismatic and opts.secondary == "home":  # no null space: the branch nearest home
+    if arm.lock_prismatic and secondary == "home":  # no null space: the branch nearest home
         Q = _every_branch(arm, release)
         return Q[np.argmin(home_distance(arm, Q))][None] if len(Q) else Q
-    return _newton_release(arm, release, opts.secondary)
+    return _newton_release(arm, release, secondary)
+
+
+@lru_cache(maxsize=64)
+def _prepared(arm, pile, release, kind, criterion, secondary):
+    """What ``choose`` needs before any hoop, for a pile and a release given as tuples: the pile configuration
+    (None if unreachable) and the release candidates (``_Releases``; None if every one is singular), read-only.
+
+    Kept for the last 64 (arm, pile, release, strategy): they depend on nothing else, and a make map, the shot
+    lab's hoop sliders and a sweep of hoops re-plan the same release many times.
+    """
+    pile, release = np.array(pile), np.array(release)
+    q_pile = _pile_configuration(arm, pile)
+    if q_pile is None:
+        return None, None
+    q_pile.flags.writeable = False
+    Q = _release_configurations(arm, release, kind, secondary)
+    plain = np.zeros(len(Q), bool)
+    if criterion == "make_margin" and len(Q):
+        # the report's release (Newton from home, minimum-norm qdot) is a candidate too, so the search never
+        # misses a throw the "fixed" strategy would make
+        newton = _newton_release(arm, release, None if arm.lock_prismatic else secondary)
+        Q = np.concatenate([Q, newton, newton])
+        plain = np.r_[plain, np.zeros(len(newton), bool), np.ones(len(newton), bool)]
+    if len(Q) == 0:
+        return q_pile, None
+    R = _releases(arm, Q, plain)
+    for array in (R.Q, R.plain, R.pinv) + (() if R.n is None else (R.n,)):
+        array.flags.writeable = False
+    return q_pile, R
 
 
 def home_distance(arm, Q):
@@ -753,22 +787,15 @@ def choose(arm, release, hoops, opts):
 
     if not arm.reachable(release):
         return nothing(_unreachable_reason(arm, "release", release))
-    q_pile = _pile_configuration(arm, opts.pile)
+    strategy = opts.plan
+    q_pile, R = _prepared(arm, tuple(opts.pile.tolist()), tuple(release.tolist()), strategy.release,
+                          strategy.criterion, opts.secondary)
     if q_pile is None:
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
-    Q = release_candidates(arm, release, opts)
-    plain = np.zeros(len(Q), bool)
-    strategy = opts.plan
-    if strategy.criterion == "make_margin" and len(Q):
-        # the report's release (Newton from home, minimum-norm qdot) is a candidate too, so the search never
-        # misses a throw the "fixed" strategy would make
-        newton = _newton_release(arm, release, None if arm.lock_prismatic else opts.secondary)
-        Q = np.concatenate([Q, newton, newton])
-        plain = np.r_[plain, np.zeros(len(newton), bool), np.ones(len(newton), bool)]
-    if len(Q) == 0:
+    if R is None:
         return nothing(f"release {_fmt(release)} is a singular configuration of the arm (the tip cannot move in "
                        f"every direction there): move it a little", q_pile)
-    R = _releases(arm, Q, plain)
+    Q = R.Q
     if opts.secondary == "home" and strategy.null_space == "optimal":
         nearness = home_distance(arm, Q)
 

@@ -573,3 +573,20 @@ def test_a_release_a_quicker_flick_cannot_save_says_so():
     plan = plan_shot(arm, [0.73, -0.21, 0.5], [2.05, -1.19, 0.82])
     assert not plan.feasible and not plan.quickened
     assert plan.reason.endswith("; quicker throws and follow-throughs, down to one sample (0.01 s), do not help")
+
+
+def test_the_prepared_release_is_kept_per_arm_and_changes_no_plan():
+    from basketbro_edu.planner import _prepared
+
+    free, tight = Arm(), Arm(qdot_max=[2.0, 4.0, 2.0, 6.0])
+    _prepared.cache_clear()
+    first = [plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP) for arm in (free, tight)]
+    again = [plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP) for arm in (free, tight)]
+    assert _prepared.cache_info().hits >= 2  # the second plan of each arm reused the first's release candidates
+    for a, b in zip(first, again):
+        assert (a.feasible, a.reason, a.flight_time) == (b.feasible, b.reason, b.flight_time)
+        np.testing.assert_array_equal(a.qdot_rel, b.qdot_rel)
+    assert not np.allclose(first[0].peak_speed_ratio, first[1].peak_speed_ratio)  # each arm its own limits
+    q_pile, releases = _prepared(free, tuple(court.DEFAULT_PILE), tuple(court.DEFAULT_RELEASE), "every_branch",
+                                 "make_margin", None)
+    assert not q_pile.flags.writeable and not releases.Q.flags.writeable
