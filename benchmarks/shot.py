@@ -2,7 +2,8 @@
 
     python benchmarks/shot.py
 
-Goals: ``plan_shot`` on the default shot at most 5 ms (median), ``simulate_shot`` at least 1,000 times faster than
+Goals: ``plan_shot`` on the default shot at most 5 ms (median; the repeated shot reuses the release's IK
+candidates, and a row beside it plans from a new release every call), ``simulate_shot`` at least 1,000 times faster than
 its 9 s of motion, the 2,500-hoop make map (the planner's search, the tracker and the flight check of every hoop)
 at most 0.5 s. Prints a table with the ratios and whether each goal is met, judged on the median CPU time of the
 process (the 2-core machine is shared: the wall-clock column grows with the others' load, the CPU column much
@@ -50,13 +51,21 @@ def main():
     for lock in (False, True):
         arm = Arm(lock_prismatic=lock)
         mode = "locked" if lock else "free"
-        simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)  # warm up imports and caches
+        # warm up imports, caches and the machine (a virtual CPU runs its first second of work slower)
+        start = time.process_time()
+        while time.process_time() - start < 1.0:
+            simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
         for strategy in ("planned", "fixed"):
             t = median_of(lambda: plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy), 41)
             rows.append((f"plan_shot, {strategy}", mode, t, WALL[-1], REAL_MOTION / t))
             if strategy == "planned":
                 goals.append((f"plan_shot ({mode}) <= {PLAN_GOAL * 1e3:g} ms", t <= PLAN_GOAL,
                               f"{t * 1e3:.1f} ms, {PLAN_GOAL / t:.1f}x under the goal"))
+                # the first plan from a release computes its IK candidates, later ones reuse them: a new release
+                # (1 mm apart) for every call
+                shifted = iter(court.DEFAULT_RELEASE + [0.0, 0.0, 1e-3 * k] for k in range(1, 10**6))
+                t = median_of(lambda: plan_shot(arm, next(shifted), court.DEFAULT_HOOP), 41)
+                rows.append(("plan_shot, planned, a new release", mode, t, WALL[-1], REAL_MOTION / t))
             t = median_of(lambda: simulate_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP, strategy=strategy),
                           41)
             rows.append((f"simulate_shot, {strategy}", mode, t, WALL[-1], REAL_MOTION / t))
