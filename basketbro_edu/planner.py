@@ -68,6 +68,7 @@ not flown a second time.)
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field, fields, replace
 from functools import lru_cache
 from typing import NamedTuple
@@ -384,13 +385,21 @@ def _release_configurations(arm, release, kind, secondary):
     return _newton_release(arm, release, secondary)
 
 
+def _settings():
+    """The numbers ``_prepared`` depends on besides its arguments: this module's and ``ik``'s constants (a notebook
+    may change one, ``ik.DLS_DAMPING`` say), as (name, value) pairs, so that a changed one is never served from
+    the cache."""
+    return tuple((name, value) for module in (ik, sys.modules[__name__]) for name, value in vars(module).items()
+                 if name.isupper() and type(value) in (int, float))
+
+
 @lru_cache(maxsize=64)
-def _prepared(arm, pile, release, kind, criterion, secondary):
+def _prepared(arm, pile, release, kind, criterion, secondary, settings):
     """What ``choose`` needs before any hoop, for a pile and a release given as tuples: the pile configuration
     (None if unreachable) and the release candidates (``_Releases``; None if every one is singular), read-only.
 
-    Kept for the last 64 (arm, pile, release, strategy): they depend on nothing else, and a make map, the shot
-    lab's hoop sliders and a sweep of hoops re-plan the same release many times.
+    Kept for the last 64 (arm, pile, release, strategy, ``_settings()``): they depend on nothing else, and a make
+    map, the shot lab's hoop sliders and a sweep of hoops re-plan the same release many times.
     """
     pile, release = np.array(pile), np.array(release)
     q_pile = _pile_configuration(arm, pile)
@@ -789,7 +798,7 @@ def choose(arm, release, hoops, opts):
         return nothing(_unreachable_reason(arm, "release", release))
     strategy = opts.plan
     q_pile, R = _prepared(arm, tuple(opts.pile.tolist()), tuple(release.tolist()), strategy.release,
-                          strategy.criterion, opts.secondary)
+                          strategy.criterion, opts.secondary, _settings())
     if q_pile is None:
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
     if R is None:

@@ -576,7 +576,7 @@ def test_a_release_a_quicker_flick_cannot_save_says_so():
 
 
 def test_the_prepared_release_is_kept_per_arm_and_changes_no_plan():
-    from basketbro_edu.planner import _prepared
+    from basketbro_edu.planner import _prepared, _settings
 
     free, tight = Arm(), Arm(qdot_max=[2.0, 4.0, 2.0, 6.0])
     _prepared.cache_clear()
@@ -588,5 +588,15 @@ def test_the_prepared_release_is_kept_per_arm_and_changes_no_plan():
         np.testing.assert_array_equal(a.qdot_rel, b.qdot_rel)
     assert not np.allclose(first[0].peak_speed_ratio, first[1].peak_speed_ratio)  # each arm its own limits
     q_pile, releases = _prepared(free, tuple(court.DEFAULT_PILE), tuple(court.DEFAULT_RELEASE), "every_branch",
-                                 "make_margin", None)
+                                 "make_margin", None, _settings())
     assert not q_pile.flags.writeable and not releases.Q.flags.writeable
+
+
+def test_a_changed_tunable_is_not_served_from_the_cache(monkeypatch):
+    import basketbro_edu.planner as planner
+
+    arm = Arm()
+    before = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    monkeypatch.setattr(planner, "D_SAMPLES", 2)  # two extensions per branch instead of five: other candidates
+    after = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert not np.allclose(before.q_rel, after.q_rel)
