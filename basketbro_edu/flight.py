@@ -70,6 +70,8 @@ _SECTIONS = 64
 _CLEARANCE_SAMPLES = 24
 #: Clearance (m) below which the batch path hands a shot to the exact event solver.
 _CLEARANCE_MARGIN = 1e-9
+#: A ball this little (m) below its resting height on the floor still counts as on it: rounding.
+FLOOR_TOLERANCE = 1e-9
 
 _INTEGRATORS = ("exact", "euler")
 
@@ -358,7 +360,7 @@ def _check_speed(V, name):
 
 
 def _check_above_floor(z, floor_z, name):
-    below = np.asarray(z) < np.asarray(floor_z) + BALL_RADIUS - 1e-9
+    below = np.asarray(z) < np.asarray(floor_z) + BALL_RADIUS - FLOOR_TOLERANCE
     if np.any(below):
         raise ValueError(f"{name} must keep the ball above the floor (z >= floor_z + {BALL_RADIUS} m), got z = "
                          f"{np.asarray(z)[below].ravel()[0]!r}")

@@ -78,8 +78,8 @@ import numpy as np
 from . import ballistics, court, ik
 from ._checks import (DURATION_RANGE, FLIGHT_TIME_RANGE, RATE_RANGE, SPEED_RANGE, as_arm, as_choice, as_position,
                       as_scalar, check_samples)
-from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM
-from .flight import fly, fly_outcomes
+from .arm import D_MAX, JOINT_NAMES, LOWER_ARM, UPPER_ARM, Arm
+from .flight import FLOOR_TOLERANCE, fly, fly_outcomes
 from .hoop import aim_problems, shot_hoops
 from .results import ShotPlan
 from .strategies import FIXED_FLIGHT_TIME, LONGEST_FLIGHT, STRATEGIES
@@ -393,14 +393,22 @@ def _settings():
                  if name.isupper() and type(value) in (int, float))
 
 
+def _arm_key(arm):
+    """An arm by its values (``Arm`` compares by identity, and the shot lab builds a new one for every plan)."""
+    return (arm.lock_prismatic,) + tuple(tuple(a.tolist()) for a in (arm.q_min, arm.q_max, arm.qdot_max, arm.home))
+
+
 @lru_cache(maxsize=64)
-def _prepared(arm, pile, release, kind, criterion, secondary, settings):
-    """What ``choose`` needs before any hoop, for a pile and a release given as tuples: the pile configuration
-    (None if unreachable) and the release candidates (``_Releases``; None if every one is singular), read-only.
+def _prepared(arm_key, pile, release, kind, criterion, secondary, settings):
+    """What ``choose`` needs before any hoop, for an arm given by ``_arm_key`` and a pile and a release given as
+    tuples: the pile configuration (None if unreachable) and the release candidates (``_Releases``; None if every
+    one is singular), read-only.
 
     Kept for the last 64 (arm, pile, release, strategy, ``_settings()``): they depend on nothing else, and a make
     map, the shot lab's hoop sliders and a sweep of hoops re-plan the same release many times.
     """
+    lock, q_min, q_max, qdot_max, home = arm_key
+    arm = Arm(lock_prismatic=lock, q_min=q_min, q_max=q_max, qdot_max=qdot_max, home=home)
     pile, release = np.array(pile), np.array(release)
     q_pile = _pile_configuration(arm, pile)
     if q_pile is None:
@@ -672,8 +680,9 @@ _CLEAN = -0.5
 
 def airborne(position, hoops):
     """(H,) True where a ball released at ``position`` (3,) or (H, 3) starts with its bottom on or above each hoop's
-    floor: only then does it fly (``predict`` says why not)."""
-    return np.asarray(position)[..., 2] >= np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS
+    floor (to the flight's ``FLOOR_TOLERANCE``): only then does it fly (``predict`` says why not)."""
+    floor = np.array([h.floor_z for h in hoops]) + court.BALL_RADIUS - FLOOR_TOLERANCE
+    return np.asarray(position)[..., 2] >= floor
 
 
 class _Found(NamedTuple):
@@ -797,7 +806,7 @@ def choose(arm, release, hoops, opts):
     if not arm.reachable(release):
         return nothing(_unreachable_reason(arm, "release", release))
     strategy = opts.plan
-    q_pile, R = _prepared(arm, tuple(opts.pile.tolist()), tuple(release.tolist()), strategy.release,
+    q_pile, R = _prepared(_arm_key(arm), tuple(opts.pile.tolist()), tuple(release.tolist()), strategy.release,
                           strategy.criterion, opts.secondary, _settings())
     if q_pile is None:
         return nothing(_unreachable_reason(arm, "the pile", opts.pile))
@@ -1040,21 +1049,20 @@ def predict(arm, release, hoops, opts, *, record=False):
     # a release near a limit inside them (the model has no acceleration limit).
     wanted = np.where(prediction.feasible, 0.0, prediction.choice.time_factor)  # factors on the options' times
     tried = np.flatnonzero(wanted > 0)
-    factor = 1.0
-    while np.any(wanted > 0):
-        factor /= 2
-        try:
-            quick = opts.with_throw_times(opts.throw_time * factor, opts.follow_through * factor)
-        except ValueError:  # less than one sample at this rate
-            break
-        retry = np.flatnonzero(wanted >= factor)
+    sample, given = 1.0 / opts.rate, np.array(opts.steps[2:4]) / opts.rate
+    times = given
+    while np.any(wanted > 0) and np.any(times > sample * 1.5):  # halve each, down to one sample
+        quick = opts.with_throw_times(*np.maximum(np.round(times / 2 / sample), 1.0) * sample)
+        times = np.array(quick.steps[2:4]) / opts.rate
+        scale = float(np.min(times / given))  # the one that shrinks most: its pose moves in by this factor
+        retry = np.flatnonzero(wanted >= scale)
         if not len(retry):
             continue
         again = _execute(arm, release, [hoops[i] for i in retry], quick, record)
         if len(hoops) == 1 and again.feasible[0]:
             return again
         prediction = _take_rows(prediction, retry, again, again.feasible)
-        wanted[retry] = np.where(again.feasible, 0.0, again.choice.time_factor * factor)
+        wanted[retry] = np.where(again.feasible, 0.0, again.choice.time_factor * scale)
     left = tried[~prediction.feasible[tried]]
     if len(left):
         reason = prediction.reason.copy()

@@ -576,7 +576,7 @@ def test_a_release_a_quicker_flick_cannot_save_says_so():
 
 
 def test_the_prepared_release_is_kept_per_arm_and_changes_no_plan():
-    from basketbro_edu.planner import _prepared, _settings
+    from basketbro_edu.planner import _arm_key, _prepared, _settings
 
     free, tight = Arm(), Arm(qdot_max=[2.0, 4.0, 2.0, 6.0])
     _prepared.cache_clear()
@@ -587,8 +587,8 @@ def test_the_prepared_release_is_kept_per_arm_and_changes_no_plan():
         assert (a.feasible, a.reason, a.flight_time) == (b.feasible, b.reason, b.flight_time)
         np.testing.assert_array_equal(a.qdot_rel, b.qdot_rel)
     assert not np.allclose(first[0].peak_speed_ratio, first[1].peak_speed_ratio)  # each arm its own limits
-    q_pile, releases = _prepared(free, tuple(court.DEFAULT_PILE), tuple(court.DEFAULT_RELEASE), "every_branch",
-                                 "make_margin", None, _settings())
+    q_pile, releases = _prepared(_arm_key(free), tuple(court.DEFAULT_PILE), tuple(court.DEFAULT_RELEASE),
+                                 "every_branch", "make_margin", None, _settings())
     assert not q_pile.flags.writeable and not releases.Q.flags.writeable
 
 
@@ -600,3 +600,27 @@ def test_a_changed_tunable_is_not_served_from_the_cache(monkeypatch):
     monkeypatch.setattr(planner, "D_SAMPLES", 2)  # two extensions per branch instead of five: other candidates
     after = plan_shot(arm, court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
     assert not np.allclose(before.q_rel, after.q_rel)
+
+
+@pytest.mark.parametrize("options", [dict(throw_time=0.01), dict(throw_time=0.27), dict(rate=30.0)])
+def test_a_throw_at_one_sample_or_an_odd_length_still_quickens_the_other(options):
+    arm = Arm(lock_prismatic=True, qdot_max=[1000.0] * 4)
+    plan = plan_shot(arm, [-0.29, -0.19, -0.43], [5.7, -0.02, -0.38], **options)
+    assert plan.feasible and plan.quickened and plan.expected_outcome == "made"
+    assert plan.follow_through < ShotOptions(**options).steps[3] / ShotOptions(**options).rate
+
+
+def test_the_release_candidates_are_kept_by_the_arm_s_values_not_its_identity():
+    from basketbro_edu.planner import _prepared
+
+    _prepared.cache_clear()
+    for _ in range(3):  # the shot lab builds a new Arm for every plan
+        plan_shot(Arm(), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert _prepared.cache_info().hits == 2
+    slower = plan_shot(Arm(qdot_max=[2.0, 4.0, 2.0, 6.0]), court.DEFAULT_RELEASE, court.DEFAULT_HOOP)
+    assert _prepared.cache_info().misses == 2 and slower.peak_speed_ratio.max() > 0.8
+
+
+def test_a_release_resting_on_the_floor_flies():
+    plan = plan_shot(Arm(), [0.3, 0.1, court.FLOOR_Z + court.BALL_RADIUS], [5.3, 0.1, 0.5])
+    assert plan.expected_outcome == "made" and "below the floor" not in plan.reason
