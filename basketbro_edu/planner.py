@@ -927,9 +927,11 @@ def _explain(arm, opts, q_pile, R, release, centres, entry_bound, flies, left, T
     f_open = np.argmax(np.where(allowed, margin, -np.inf), axis=1)
     c_open = np.argmin(np.where(within[np.arange(L), f_open], peak[np.arange(L), f_open], np.inf), axis=1)
 
-    def binds(k, f, ci):  # what binds on throw (f, ci) of hoop k
-        quick_fix = time_factor(arm, opts, R.Q[ci], qdot_all[k, f, ci]) >= one_sample
-        return _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci], quick_fix)
+    # whether a quicker flick would bring the nearest throw's poses inside, for every hoop at once
+    quick_fix = time_factor(arm, opts, R.Q[c_near], qdot_all[np.arange(L), f_near, c_near]) >= one_sample
+
+    def binds(k, f, ci):  # what binds on the nearest throw (f, ci) of hoop k
+        return _limit_reason(ratio_all[k, f, ci], past_all[k, f, ci], quick_fix[k])
 
     for k, h in enumerate(left):
         f, ci = f_near[k], c_near[k]
