@@ -370,13 +370,9 @@ def _newton_release(arm, release, secondary):
     return result.q[None]
 
 
-def release_candidates(arm, release, opts):
-    """The release configurations (C, 4) the strategy tries (``Strategy.release``); with ``secondary="home"``
-    the locked arm keeps only the branch nearest home."""
-    return _release_configurations(arm, release, opts.plan.release, opts.secondary)
-
-
-def _release_configurations(arm, release, kind, secondary):
+def release_candidates(arm, release, kind, secondary):
+    """The release configurations (C, 4) a strategy tries: ``kind`` is its ``Strategy.release``; with
+    ``secondary="home"`` the locked arm keeps only the branch nearest home."""
     if kind == "every_branch":
         return _every_branch(arm, release)
     if arm.lock_prismatic and secondary == "home":  # no null space: the branch nearest home
@@ -414,7 +410,7 @@ def _prepared(arm_key, pile, release, kind, criterion, secondary, settings):
     if q_pile is None:
         return None, None
     q_pile.flags.writeable = False
-    Q = _release_configurations(arm, release, kind, secondary)
+    Q = release_candidates(arm, release, kind, secondary)
     plain = np.zeros(len(Q), bool)
     if criterion == "make_margin" and len(Q):
         # the report's release (Newton from home, minimum-norm qdot) is a candidate too, so the search never
@@ -701,11 +697,12 @@ class _Found(NamedTuple):
     evaluation: list
 
 
-def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=False):
+def _search(arm, opts, q_pile, R, release, hoops, centres, flies, T, H, score, rattles=False):
     """The "make_margin" search over flight times T (H, F), in order of margin: the first flight time (per hoop)
     with a candidate within the limits whose ideal ball goes in (``flight.fly_outcomes``). Flight times whose
     ideal ball does not clear the rim's rod (``make_margin``'s test) are flown only with ``rattles``, the
-    ``RATTLES`` steepest within the limits. Returns ``_Found``."""
+    ``RATTLES`` steepest within the limits; only hoops a ball ``flies`` to (``airborne``, (H,)) are searched.
+    Returns ``_Found``."""
     ring = np.array([h.ring_radius for h in hoops])
     contact = np.array([h.contact_distance for h in hoops])
     v_all = (centres - release)[:, None, :] / T[..., None]
@@ -717,7 +714,6 @@ def _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score, rattles=
     v_best, qdot_best, ratio_best = np.zeros((H, 3)), np.zeros((H, 4)), np.zeros((H, 4))
     F = T.shape[1]
     evaluation = None
-    flies = airborne(release, hoops)
     # a few flight times at a time, best first: most hoops end in the first round
     for start, stop in ((0, F),) if rattles else ((k, k + ROUND) for k in range(0, F, ROUND)):
         rows = np.flatnonzero(~found & flies
@@ -828,7 +824,7 @@ def choose(arm, release, hoops, opts):
     factor = np.zeros(H)
     flies = airborne(release, hoops)
     if strategy.criterion == "make_margin":
-        found, f, c, v0, qdot, ratio, margin, _ = _search(arm, opts, q_pile, R, release, hoops, centres, T, H, score)
+        found, f, c, v0, qdot, ratio, margin, _ = _search(arm, opts, q_pile, R, release, hoops, centres, flies, T, H, score)
         ideal_made = _clean_choice(found, f, margin)
         t = T[rows, f]
         lost = np.flatnonzero(~found)
@@ -845,8 +841,8 @@ def choose(arm, release, hoops, opts):
             if len(near):
                 fine, _ = strategy.flight_times(release, centres[near], entry_bound[near], opts, samples=FINE_SAMPLES)
                 fine = _around(fine, T[near], close[is_near].any(-1))
-                again = _search(arm, opts, q_pile, R, release, [hoops[i] for i in near], centres[near], fine,
-                                len(near), score, rattles=True)
+                again = _search(arm, opts, q_pile, R, release, [hoops[i] for i in near], centres[near], flies[near],
+                                fine, len(near), score, rattles=True)
                 for k, h in enumerate(near):
                     if again.found[k]:
                         found[h], t[h], c[h] = True, fine[k, again.f[k]], again.c[k]
